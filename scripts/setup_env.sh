@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Create (once) and refresh the project-local .venv, then build the ament package with colcon.
+# Sourced by scripts/demo.sh and scripts/test.sh. Each step is skipped when its inputs are
+# unchanged, so re-running is quick. Needs only python3 (3.11+) on the PATH.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+PY="${PYTHON:-python3}"
+VENV="$ROOT/.venv"
+STAMPS="$VENV/.swarm_polar"
+
+say() { echo "[setup] $*" >&2; }
+
+if [ ! -x "$VENV/bin/python" ]; then
+  say "creating $VENV"
+  "$PY" -m venv "$VENV"
+fi
+mkdir -p "$STAMPS"
+
+req_hash=$(sha256sum requirements.txt | cut -d' ' -f1)
+if [ "$(cat "$STAMPS/requirements" 2>/dev/null)" != "$req_hash" ]; then
+  say "installing pinned dependencies (first time: about a minute)"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r requirements.txt
+  echo "$req_hash" > "$STAMPS/requirements"
+fi
+
+src_hash=$(cat setup.py setup.cfg package.xml | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$STAMPS/editable" 2>/dev/null)" != "$src_hash" ]; then
+  say "installing swarm_polar into the venv (editable)"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps \
+    --no-build-isolation -e .
+  echo "$src_hash" > "$STAMPS/editable"
+fi
+
+# colcon build: install/swarm_polar/lib/swarm_polar/<executable> and the ament index entry.
+build_hash=$( (cat setup.py setup.cfg package.xml; find swarm_polar config scripts resource \
+  -type f \( -name '*.py' -o -name '*.yaml' -o -name 'swarm_polar' \) -print0 | sort -z \
+  | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)
+if [ "$(cat "$STAMPS/colcon" 2>/dev/null)" != "$build_hash" ] \
+   || [ ! -x install/swarm_polar/lib/swarm_polar/world ]; then
+  say "colcon build"
+  (export PATH="$VENV/bin:$PATH"
+   colcon --log-base log build --base-paths "$ROOT" --build-base build \
+     --install-base install > "$STAMPS/colcon.log" 2>&1) || {
+    cat "$STAMPS/colcon.log" >&2; say "colcon build failed"; exit 1; }
+  echo "$build_hash" > "$STAMPS/colcon"
+fi
+
+export PATH="$VENV/bin:$PATH"
+export AMENT_PREFIX_PATH="$ROOT/install/swarm_polar:$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"

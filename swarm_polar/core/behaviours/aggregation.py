@@ -1,0 +1,37 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Self-organised aggregation (paper Algorithm 1).
+
+Each robot regulates to the centroid of the triangle formed by itself, its nearest and its
+farthest neighbour in sensing range (Figure 5). In its own frame its position is the origin, so
+the goal is (p_near + p_far) / 3. A robot with nobody in range holds its position.
+"""
+
+import numpy as np
+
+from swarm_polar.core.observation import Decision
+
+PAYLOAD = ()
+MEMORY = ()
+LANDMARKS = ()
+
+
+def nearest_farthest(readings):
+    """Indices of the nearest and farthest valid reading, and whether any reading is valid."""
+    valid = readings.valid
+    near = np.argmin(np.where(valid, readings.range, np.inf), axis=-1)
+    far = np.argmax(np.where(valid, readings.range, -np.inf), axis=-1)
+    return near, far, valid.any(axis=-1)
+
+
+def decide(obs, memory, params):
+    """Goal = centroid of self, nearest and farthest robot in range (Algorithm 1, lines 4-7)."""
+    near, far, seen = nearest_farthest(obs.neighbours)
+    nx, ny = obs.neighbours.point_at(near)
+    fx, fy = obs.neighbours.point_at(far)
+    shape = np.shape(seen)
+    return Decision(
+        goal_x=(nx + fx) / 3.0, goal_y=(ny + fy) / 3.0,
+        theta_d=np.full(shape, params.theta_d), gain=np.ones(shape), hold=~seen,
+        payload=np.zeros(shape + (0,)), memory=memory)

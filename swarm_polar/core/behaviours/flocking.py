@@ -1,0 +1,86 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Self-organised flocking as a platoon (paper Algorithm 2, eq. 7-8).
+
+Topology creation (Algorithm 2, lines 2-4), in the first step a robot senses the trajectory-start
+beacon: every robot computes the distance to the start of itself and of each neighbour in range
+(from its own readings) and takes rank = 1 + the number of neighbours nearer the start. The
+rank is kept for the whole run (memory) and broadcast with the compass heading on the RAB
+channel: payload (rank, heading).
+
+Rank 1 leads: its goal is the moving point of the desired path (eq. 7), which it locates from the
+start beacon, its compass and the sim time: goal = beacon + R(-theta) (f(t) - f(0)), with goal
+orientation the path's direction of travel.
+
+Rank i > 1 follows the neighbour that broadcasts rank i - 1 (its predecessor): its goal is the
+anchor point at distance l behind the predecessor (eq. 8, as corrected in ERRATA.md),
+x_d = x_(i-1) - l cos(theta_(i-1)), y_d = y_(i-1) - l sin(theta_(i-1)), with goal orientation
+theta_(i-1). Payloads arrive one step late (they are what neighbours broadcast last step), so a
+follower uses its predecessor's previous heading. A follower that does not see its predecessor
+holds its position.
+
+This is a regulation law chasing a moving anchor with no feed-forward: followers lag their anchor
+by roughly speed / k1 (see docs/PARAMETERS.md for the measured settled error).
+"""
+
+import numpy as np
+
+from swarm_polar.core import trajectories
+from swarm_polar.core.observation import Decision
+
+PAYLOAD = ('rank', 'heading')
+MEMORY = ('rank',)
+LANDMARKS = ('trajectory_start',)
+RANK, HEADING = 0, 1
+
+
+def rank_from(obs):
+    """Rank by distance to the trajectory start among the robots in range; 0 if no beacon."""
+    rho_s = obs.landmark_range[..., 0]
+    beta = obs.landmark_bearing[..., 0]
+    sx, sy = rho_s * np.cos(beta), rho_s * np.sin(beta)
+    px, py = obs.neighbours.points_all()
+    d_start = np.hypot(sx[..., None] - px, sy[..., None] - py)
+    nearer = obs.neighbours.valid & (d_start < rho_s[..., None])
+    rank = 1.0 + np.count_nonzero(nearer, axis=-1)
+    return np.where(obs.landmark_valid[..., 0], rank, 0.0)
+
+
+def decide(obs, memory, params):
+    """Leader tracks the path, follower i regulates to the anchor behind rank i - 1."""
+    rank = memory[..., 0]
+    if np.any(rank == 0.0):
+        rank = np.where(rank == 0.0, rank_from(obs), rank)
+    heading = np.asarray(obs.heading, dtype=float)
+    # Leader (eq. 7): desired point located from the start beacon.
+    rho_s = obs.landmark_range[..., 0]
+    beta = obs.landmark_bearing[..., 0]
+    kind, a, w = params.trajectory, params.trajectory_radius, params.trajectory_omega
+    fx, fy = trajectories.position(kind, obs.time, a, w)
+    f0x, f0y = trajectories.start(kind, a, w)
+    dx, dy = fx - f0x, fy - f0y
+    c, s = np.cos(heading), np.sin(heading)
+    lead_x = rho_s * np.cos(beta) + c * dx + s * dy
+    lead_y = rho_s * np.sin(beta) - s * dx + c * dy
+    lead_theta = trajectories.heading(kind, obs.time, a, w)
+    # Follower (eq. 8): anchor at distance l behind the predecessor.
+    nb = obs.neighbours
+    is_pred = nb.valid & (nb.payload_all(RANK) == (rank - 1.0)[..., None])
+    pred = np.argmax(is_pred, axis=-1)
+    has_pred = is_pred.any(axis=-1)
+    px, py = nb.point_at(pred)
+    pred_theta = nb.payload_at(pred)[..., HEADING]
+    rel = pred_theta - heading
+    follow_x = px - params.spacing * np.cos(rel)
+    follow_y = py - params.spacing * np.sin(rel)
+    leader = rank == 1.0
+    ranked = rank > 0.0
+    return Decision(
+        goal_x=np.where(leader, lead_x, follow_x),
+        goal_y=np.where(leader, lead_y, follow_y),
+        theta_d=np.where(leader, lead_theta, pred_theta),
+        gain=np.ones(np.shape(rank)),
+        hold=~ranked | (~leader & ~has_pred) | (leader & ~obs.landmark_valid[..., 0]),
+        payload=np.stack([rank, heading * np.ones(np.shape(rank))], axis=-1),
+        memory=rank[..., None])

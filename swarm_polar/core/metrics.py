@@ -1,0 +1,134 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Swarm metrics (paper eq. 12-14, Figures 9-12, 20-23), computed from ground-truth positions.
+
+Positions are arrays (N, 2) [m, world frame] of one swarm.
+
+Expected cluster size. Clusters are the connected components of the graph dist < T_close
+(eq. 12; Soysal & Sahin 2005). size(R_i) is the size of robot i's cluster, and
+
+    ECS = (1/n) sum_i size(R_i) = (1/n) sum_c |c|^2
+
+the expected size of the cluster a randomly picked robot belongs to. The paper prints
+(1/n) sum_i size^2(R_i); read with the sum over robots that would be (1/n) sum_c |c|^3 and not a
+size, so we take the square to belong to the sum over clusters, as in the source. Both read 1 for
+a scattered swarm, as the paper reports at the start.
+"""
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+from scipy.spatial.distance import cdist
+
+_BLOCK = 2048
+
+
+def distance_sums(positions):
+    """Sum over j of dist(i, j) for each robot i, shape (N,), in memory blocks of rows."""
+    positions = np.asarray(positions, dtype=float)
+    sums = np.empty(len(positions))
+    for start in range(0, len(positions), _BLOCK):
+        block = positions[start:start + _BLOCK]
+        sums[start:start + _BLOCK] = cdist(block, positions).sum(axis=1)
+    return sums
+
+
+def average_distances(positions):
+    """Mean distance [m] of each robot to the other robots, shape (N,); 0 for one robot."""
+    n = len(positions)
+    if n < 2:
+        return np.zeros(n)
+    return distance_sums(positions) / (n - 1)
+
+
+def total_distance(positions):
+    """TD = - sum_{i<j} dist(R_i, R_j) [m] (eq. 14)."""
+    return -0.5 * float(distance_sums(positions).sum())
+
+
+def main_aggregate(avg_distances):
+    """Mask of robots whose average distance is <= the mean of all average distances."""
+    avg_distances = np.asarray(avg_distances, dtype=float)
+    return avg_distances <= avg_distances.mean()
+
+
+def cluster_labels(positions, t_close):
+    """Cluster label of each robot: connected components of dist < t_close (eq. 12)."""
+    positions = np.asarray(positions, dtype=float)
+    n = len(positions)
+    radius = np.nextafter(t_close, 0.0)  # query_pairs uses <=; eq. 12 is strict
+    pairs = cKDTree(positions).query_pairs(radius, output_type='ndarray')
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    return connected_components(graph, directed=False)[1]
+
+
+def cluster_sizes(positions, t_close):
+    """Sizes of all clusters, largest first."""
+    sizes = np.bincount(cluster_labels(positions, t_close))
+    return np.sort(sizes)[::-1]
+
+
+def expected_cluster_size(positions, t_close):
+    """ECS = (1/n) sum_c |c|^2 (eq. 13, see the module docstring)."""
+    sizes = cluster_sizes(positions, t_close)
+    return float((sizes.astype(float) ** 2).sum() / sizes.sum())
+
+
+def aggregation_metrics(positions, t_close):
+    """Dict of the aggregation metrics of one swarm."""
+    avg = average_distances(positions)
+    sizes = cluster_sizes(positions, t_close)
+    n = len(positions)
+    return {
+        'average_distance': float(avg.mean()),
+        'main_aggregate_fraction': float(main_aggregate(avg).mean()),
+        'ecs': float((sizes.astype(float) ** 2).sum() / n),
+        'td': -0.5 * float(avg.sum() * (n - 1)),
+        'largest_cluster': int(sizes[0]),
+        'clusters': int(len(sizes)),
+    }
+
+
+def arrival_summary(arrival_time, rendezvous_time):
+    """
+    Rendezvous timing of one swarm.
+
+    :param arrival_time: (N,) first time [s] each robot was inside the zone (nan: never)
+    :param rendezvous_time: first time [s] every robot was inside the zone at once (nan: never)
+    """
+    arrival_time = np.asarray(arrival_time, dtype=float)
+    arrived = np.isfinite(arrival_time)
+    return {
+        'rendezvous_time': float(rendezvous_time),
+        'first_arrival': float(arrival_time[arrived].min()) if arrived.any() else np.nan,
+        'last_arrival': float(arrival_time[arrived].max()) if arrived.all() else np.nan,
+        'arrival_spread': (float(arrival_time.max() - arrival_time.min())
+                           if arrived.all() else np.nan),
+        'arrived_fraction': float(arrived.mean()),
+    }
+
+
+def chain_order(ranks):
+    """Robot indices sorted by rank (rank 1 first)."""
+    return np.argsort(np.asarray(ranks, dtype=float), kind='stable')
+
+
+def spacing_errors(positions, ranks, spacing):
+    """
+    Signed spacing error dist(rank i, rank i-1) - l [m] of each follower along the chain.
+
+    :param positions: (..., N, 2)
+    :param ranks: (N,) ranks 1..N
+    :returns: (..., N-1), in chain order
+    """
+    ordered = np.asarray(positions)[..., chain_order(ranks), :]
+    gaps = np.linalg.norm(np.diff(ordered, axis=-2), axis=-1)
+    return gaps - spacing
+
+
+def tracking_error(leader_position, desired_position):
+    """Distance [m] between the leader and the desired point of the path."""
+    d = np.asarray(leader_position) - np.asarray(desired_position)
+    return np.hypot(d[..., 0], d[..., 1])

@@ -1,0 +1,146 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+What one robot senses in one step, in its own frame.
+
+A robot's range-and-bearing (RAB) board gives, for every neighbour in sensing range, its range
+[m], its bearing [rad, robot frame, wrapped] and the payload that neighbour broadcast in the
+previous step. Beacons (landmarks) are sensed the same way. The compass gives the heading
+[rad, world frame].
+
+Arrays are padded to M readings along the last axis, with a `valid` mask, so the same behaviour
+code serves one robot (shape (M,)) and a batch of swarms (shape (B, N, M)). Behaviours read the
+range of every reading but the bearing and payload only of the readings they select
+(`bearing_at`, `payload_at`); the batch engine uses that to compute bearings only where needed.
+Both engines compute a bearing with the same elementwise formula, so they agree to round-off.
+"""
+
+import dataclasses
+
+import numpy as np
+
+
+def take_last(values, index):
+    """values[..., index] for an index array of the leading shape: (..., M) -> (...)."""
+    return np.take_along_axis(values, np.expand_dims(index, -1), axis=-1)[..., 0]
+
+
+class Readings:
+    """Padded RAB readings of neighbours: range and valid as arrays, bearing/payload on demand."""
+
+    range: np.ndarray
+    valid: np.ndarray
+
+    def bearing_at(self, index):
+        """Bearing [rad] of reading `index` (shape of the leading axes)."""
+        raise NotImplementedError
+
+    def payload_at(self, index):
+        """Payload (..., P) of reading `index`."""
+        raise NotImplementedError
+
+    def bearing_all(self):
+        """Bearings of all readings (..., M)."""
+        raise NotImplementedError
+
+    def payload_all(self, column):
+        """Payload column `column` of all readings (..., M)."""
+        raise NotImplementedError
+
+    def point_at(self, index):
+        """Position (x, y) [m, robot frame] of reading `index`."""
+        r = take_last(self.range, index)
+        b = self.bearing_at(index)
+        return r * np.cos(b), r * np.sin(b)
+
+    def points_all(self):
+        """Positions (x, y) [m, robot frame] of all readings, each (..., M)."""
+        b = self.bearing_all()
+        return self.range * np.cos(b), self.range * np.sin(b)
+
+
+class DenseReadings(Readings):
+    """Readings held as plain arrays (what a robot node builds from its `rab` message)."""
+
+    def __init__(self, range_, bearing, valid, payload):
+        """
+        Wrap readings arrays; M = 0 is padded to one invalid reading.
+
+        :param range_: (..., M) [m]
+        :param bearing: (..., M) [rad, robot frame]
+        :param valid: (..., M) bool
+        :param payload: (..., M, P)
+        """
+        range_ = np.asarray(range_, dtype=float)
+        if range_.shape[-1] == 0:
+            lead = range_.shape[:-1]
+            p = np.shape(payload)[-1]
+            range_ = np.zeros(lead + (1,))
+            bearing = np.zeros(lead + (1,))
+            valid = np.zeros(lead + (1,), dtype=bool)
+            payload = np.zeros(lead + (1, p))
+        self.range = range_
+        self.bearing = np.asarray(bearing, dtype=float)
+        self.valid = np.asarray(valid, dtype=bool)
+        self.payload = np.asarray(payload, dtype=float)
+
+    def bearing_at(self, index):
+        """Bearing [rad] of reading `index`."""
+        return take_last(self.bearing, index)
+
+    def payload_at(self, index):
+        """Payload (..., P) of reading `index`."""
+        idx = np.expand_dims(np.expand_dims(index, -1), -1)
+        return np.take_along_axis(self.payload, idx, axis=-2)[..., 0, :]
+
+    def bearing_all(self):
+        """Bearings of all readings (..., M)."""
+        return self.bearing
+
+    def payload_all(self, column):
+        """Payload column of all readings (..., M)."""
+        return self.payload[..., column]
+
+
+@dataclasses.dataclass(frozen=True)
+class Observation:
+    """
+    Everything one robot (or a batch of robots) knows in one step.
+
+    :ivar neighbours: RAB readings of other robots
+    :ivar landmark_range: (..., L) range of each beacon [m]
+    :ivar landmark_bearing: (..., L) bearing of each beacon [rad, robot frame]
+    :ivar landmark_valid: (..., L) whether each beacon was sensed
+    :ivar heading: (...) compass heading [rad, world frame]
+    :ivar time: sim time of the step [s]
+    """
+
+    neighbours: Readings
+    landmark_range: np.ndarray
+    landmark_bearing: np.ndarray
+    landmark_valid: np.ndarray
+    heading: np.ndarray
+    time: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Decision:
+    """
+    What a behaviour decides in one step, before the posture law.
+
+    :ivar goal_x: (...) goal point in the robot frame [m]
+    :ivar goal_y: (...) [m]
+    :ivar theta_d: (...) goal orientation [rad, world frame]
+    :ivar gain: (...) multiplier of the posture law (1 except for rendezvous)
+    :ivar hold: (...) bool: stop (v = omega = 0) instead of regulating
+    :ivar payload: (..., P) what the robot broadcasts on its RAB channel this step
+    :ivar memory: (..., K) the robot's internal state for the next step
+    """
+
+    goal_x: np.ndarray
+    goal_y: np.ndarray
+    theta_d: np.ndarray
+    gain: np.ndarray
+    hold: np.ndarray
+    payload: np.ndarray
+    memory: np.ndarray

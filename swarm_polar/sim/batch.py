@@ -1,0 +1,32 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Run the batch engine over seeds and summarise the runs (what `swarm-polar sim` does)."""
+
+import numpy as np
+
+from swarm_polar.sim import results
+from swarm_polar.sim.engine import BatchEngine
+from swarm_polar.sim.trackers import trackers_for
+
+
+def run_batch(params, seeds, progress=None, trace_every=0, failures=None):
+    """
+    Simulate len(seeds) swarms together and summarise them.
+
+    :returns: (summary document, engine, trackers, trace)
+    """
+    engine = BatchEngine(params, seeds=seeds)
+    trackers = trackers_for(params, engine)
+    trace, wall = engine.run(trackers=trackers, progress=progress, trace_every=trace_every,
+                             failures=failures)
+    timing = [{} for _ in seeds]
+    for tracker in trackers:
+        for k, extra in enumerate(tracker.summary()):
+            timing[k].update(extra)
+    ranks = engine.ranks()
+    runs = [results.run_record(params, s, engine.initial[k], engine.poses[k], timing[k],
+                               failed=np.flatnonzero(~engine.alive[k]),
+                               ranks=None if ranks is None else ranks[k])
+            for k, s in enumerate(engine.seeds)]
+    doc = results.summarise('batch', params, runs, wall_seconds=wall)
+    return doc, engine, trackers, trace

@@ -1,0 +1,118 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Run summaries: the JSON both engines write (`--json`), so their runs compare directly.
+
+{
+  "engine": "batch" | "ros",
+  "parameters": {...SwarmParams...},
+  "seeds": [...],
+  "runs": [ {"seed": s, "initial": {metrics}, "final": {metrics}, "timing": {...},
+             "final_postures": [[x, y, theta], ...], "failed": [robot indices]} ],
+  "summary": {"final.average_distance": {"mean": m, "std": s, "min": a, "max": b}, ...}
+}
+"""
+
+import json
+import math
+
+import numpy as np
+
+from swarm_polar import __version__
+from swarm_polar.core import metrics
+
+
+def run_record(params, seed, initial, final, timing=None, failed=(), ranks=None):
+    """Summary of one swarm's run from its initial and final (N, 3) postures."""
+    record = {
+        'seed': int(seed),
+        'initial': metrics.aggregation_metrics(np.asarray(initial)[:, :2], params.t_close),
+        'final': metrics.aggregation_metrics(np.asarray(final)[:, :2], params.t_close),
+        'timing': dict(timing or {}),
+        'final_postures': np.asarray(final, dtype=float).tolist(),
+        'failed': sorted(int(i) for i in failed),
+    }
+    if ranks is not None:
+        record['ranks'] = [int(r) for r in ranks]
+    return record
+
+
+def flatten(record):
+    """'initial.x' / 'final.x' / 'timing.x' numbers of a run record."""
+    out = {}
+    for group in ('initial', 'final', 'timing'):
+        for key, value in record.get(group, {}).items():
+            if isinstance(value, (int, float)):
+                out[f'{group}.{key}'] = float(value)
+    return out
+
+
+def _stats(values):
+    arr = np.asarray(values, dtype=float)
+    ok = arr[np.isfinite(arr)]
+    if not len(ok):
+        return {'mean': math.nan, 'std': math.nan, 'min': math.nan, 'max': math.nan,
+                'count': 0}
+    return {'mean': float(ok.mean()), 'std': float(ok.std()), 'min': float(ok.min()),
+            'max': float(ok.max()), 'count': int(len(ok))}
+
+
+def summarise(engine_name, params, runs, wall_seconds=None):
+    """The whole JSON document of a run over one or more seeds."""
+    flat = [flatten(r) for r in runs]
+    keys = sorted({k for f in flat for k in f})
+    doc = {
+        'engine': engine_name,
+        'version': __version__,
+        'parameters': params.as_dict(),
+        'seeds': [r['seed'] for r in runs],
+        'runs': runs,
+        'summary': {k: _stats([f.get(k, math.nan) for f in flat]) for k in keys},
+    }
+    if wall_seconds is not None:
+        doc['wall_seconds'] = float(wall_seconds)
+    return doc
+
+
+def _clean(value):
+    """JSON has no NaN/inf: NaN becomes null, +-inf the strings 'inf'/'-inf' (params accept)."""
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, float) and math.isinf(value):
+        return 'inf' if value > 0 else '-inf'
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    return value
+
+
+def write_json(path, doc):
+    """Write a summary document (NaN as null, inf as 'inf')."""
+    with open(path, 'w') as stream:
+        json.dump(_clean(doc), stream, indent=1)
+        stream.write('\n')
+
+
+def table(doc):
+    """Human-readable table of initial/final metrics (mean and spread over seeds)."""
+    summary = doc['summary']
+    names = sorted({k.split('.', 1)[1] for k in summary if k.startswith(('initial.', 'final.'))})
+    lines = [f"{doc['engine']} engine: {doc['parameters']['behaviour']}, "
+             f"N = {doc['parameters']['robots']}, seeds = {len(doc['seeds'])}",
+             f"{'metric':<26}{'initial':>22}{'final':>22}"]
+
+    def cell(key):
+        s = summary.get(key)
+        if s is None or s['count'] == 0:
+            return f"{'-':>22}"
+        if s['count'] == 1:
+            return f"{s['mean']:>22.4g}"
+        return f"{s['mean']:>12.4g} ± {s['std']:<7.3g}"
+
+    for name in names:
+        lines.append(f'{name:<26}{cell("initial." + name)}{cell("final." + name)}')
+    timing = sorted(k for k in summary if k.startswith('timing.'))
+    for key in timing:
+        lines.append(f'{key[7:]:<26}{"":>22}{cell(key)}')
+    return '\n'.join(lines)

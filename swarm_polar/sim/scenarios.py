@@ -1,0 +1,116 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Scenarios: initial postures and beacons of a run, drawn from the run's seed.
+
+Every random draw of a run comes from a stream derived from (seed, purpose), so a seed gives the
+same run whether it is simulated alone, batched with other seeds, or by the ROS world.
+"""
+
+import csv
+import math
+
+import numpy as np
+
+from swarm_polar.core import behaviours, trajectories
+from swarm_polar.core.angles import wrap
+from swarm_polar.core.errors import InputError
+
+STREAM_POSTURES, STREAM_SCENARIO, STREAM_SENSING = 0, 1, 2
+
+
+def rng(seed, stream):
+    """Generator for one purpose of one seed."""
+    return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(stream,)))
+
+
+def random_postures(params, seed):
+    """(N, 3) postures uniform in the workspace square, headings uniform in [-pi, pi)."""
+    g = rng(seed, STREAM_POSTURES)
+    n, w = params.robots, params.workspace
+    xy = g.uniform(0.0, w, size=(n, 2))
+    theta = g.uniform(-math.pi, math.pi, size=n)
+    return np.column_stack([xy, theta])
+
+
+def read_postures(path):
+    """
+    Read initial postures from a CSV with header x,y,theta [m, m, rad], one robot a row.
+
+    :raises InputError: unreadable file, wrong header, non-numeric or non-finite value
+    """
+    try:
+        with open(path, newline='') as stream:
+            rows = list(csv.reader(stream))
+    except OSError as err:
+        msg = f'cannot read initial postures {path!r}: {err.strerror}'
+        raise InputError(msg) from err
+    rows = [r for r in rows if r and any(c.strip() for c in r)]
+    if not rows or [c.strip() for c in rows[0]] != ['x', 'y', 'theta']:
+        msg = f'{path}: the first line must be the header x,y,theta'
+        raise InputError(msg)
+    if len(rows) < 2:
+        msg = f'{path}: no robot rows after the header'
+        raise InputError(msg)
+    values = []
+    for line, row in enumerate(rows[1:], start=2):
+        if len(row) != 3:
+            msg = f'{path}, line {line}: expected 3 values x,y,theta, got {len(row)}'
+            raise InputError(msg)
+        try:
+            x, y, theta = (float(c) for c in row)
+        except ValueError:
+            msg = f'{path}, line {line}: not a number in {",".join(row)!r}'
+            raise InputError(msg) from None
+        if not all(math.isfinite(v) for v in (x, y, theta)):
+            msg = f'{path}, line {line}: values must be finite'
+            raise InputError(msg)
+        values.append((x, y, float(wrap(theta))))
+    return np.array(values)
+
+
+def write_postures(path, poses):
+    """Write (N, 3) postures as a CSV readable by read_postures."""
+    with open(path, 'w', newline='') as stream:
+        out = csv.writer(stream)
+        out.writerow(['x', 'y', 'theta'])
+        out.writerows(np.asarray(poses).tolist())
+
+
+def initial_postures(params, seed):
+    """The run's initial postures: from params.initial if set, else random for the seed."""
+    if params.initial:
+        poses = read_postures(params.initial)
+        if len(poses) != params.robots:
+            msg = (f'{params.initial}: {len(poses)} robots in the file but robots = '
+                   f'{params.robots} (set robots to match)')
+            raise InputError(msg)
+        return poses
+    return random_postures(params, seed)
+
+
+def path_centre(params):
+    """Centre (x, y) [m] of the flock's desired path: the workspace centre."""
+    return np.array([0.5 * params.workspace, 0.5 * params.workspace])
+
+
+def landmarks(params, seed):
+    """(L, 2) beacon positions [m] for the run's behaviour (see each behaviour's LANDMARKS)."""
+    names = behaviours.get(params.behaviour).LANDMARKS
+    points = []
+    for name in names:
+        if name == 'rendezvous_point':
+            points.append(rng(seed, STREAM_SCENARIO).uniform(0.0, params.workspace, size=2))
+        elif name == 'trajectory_start':
+            sx, sy = trajectories.start(params.trajectory, params.trajectory_radius,
+                                        params.trajectory_omega)
+            points.append(path_centre(params) + [sx, sy])
+    return np.array(points, dtype=float).reshape(len(names), 2)
+
+
+def desired_point(params, t):
+    """World position (x, y) [m] of the flock leader's desired point at time t [s]."""
+    fx, fy = trajectories.position(params.trajectory, t, params.trajectory_radius,
+                                   params.trajectory_omega)
+    c = path_centre(params)
+    return np.stack([c[0] + fx, c[1] + fy], axis=-1)

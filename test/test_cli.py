@@ -1,0 +1,63 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The swarm-polar command: output, JSON, and one clear line (exit 2) for user mistakes."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.sim.engine import BatchEngine
+
+
+def _run(*args, cwd=None):
+    return subprocess.run([sys.executable, '-m', 'swarm_polar', *args], capture_output=True,
+                          text=True, cwd=cwd)
+
+
+def test_sim_prints_table_and_writes_json(tmp_path, root):
+    out = tmp_path / 'run.json'
+    r = _run('sim', '--config', str(root / 'config' / 'rendezvous.yaml'), '--robots', '8',
+             '--seeds', '2', '--seed', '5', '--iterations', '400', '--set', 'k1=0.4',
+             '--json', str(out))
+    assert r.returncode == 0, r.stderr
+    assert 'rendezvous_time' in r.stdout and 'average_distance' in r.stdout
+    doc = json.loads(out.read_text())
+    assert doc['seeds'] == [5, 6]
+    assert doc['parameters']['k1'] == 0.4 and doc['parameters']['behaviour'] == 'rendezvous'
+    assert len(doc['runs'][0]['final_postures']) == 8
+    # The JSON's final postures are the engine's.
+    p = SwarmParams.from_mapping(doc['parameters'])
+    e = BatchEngine(p, seeds=[6])
+    e.run()
+    np.testing.assert_allclose(doc['runs'][1]['final_postures'], e.poses[0], atol=1e-12)
+    s = doc['summary']['final.average_distance']
+    finals = [r['final']['average_distance'] for r in doc['runs']]
+    assert s['mean'] == pytest.approx(np.mean(finals))
+
+
+@pytest.mark.parametrize('args, message', [
+    (['sim', '--behaviour', 'swim'], "invalid choice: 'swim'"),
+    (['sim', '--robots', '0'], '0 must be >= 1'),
+    (['sim', '--set', 'k1=-2'], "parameter 'k1': -2.0 is out of range"),
+    (['sim', '--set', 'nope=1'], "unknown parameter 'nope'"),
+    (['sim', '--set', 'k1'], 'expects name=value'),
+    (['sim', '--config', '/nonexistent.yaml'], 'cannot read parameter file'),
+    (['sim', '--initial', '/nonexistent.csv'], 'cannot read initial postures'),
+])
+def test_user_mistakes_exit_2_with_one_line(args, message):
+    r = _run(*args)
+    assert r.returncode == 2
+    assert message in r.stderr
+    assert 'Traceback' not in r.stderr
+
+
+def test_malformed_initial_csv(tmp_path):
+    bad = tmp_path / 'bad.csv'
+    bad.write_text('x,y,theta\n1,2\n')
+    r = _run('sim', '--initial', str(bad), '--robots', '1')
+    assert r.returncode == 2 and 'line 2: expected 3 values' in r.stderr
+    assert r.stderr.count('\n') == 1
