@@ -8,3 +8,24 @@ import numpy as np
 def wrap(angle):
     """Wrap an angle [rad] (any shape) to [-pi, pi)."""
     return np.remainder(np.asarray(angle, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+
+
+def yaw_to_quaternion(theta):
+    """Quaternion (z, w) of a rotation by theta [rad] about the world z-axis (x = y = 0)."""
+    half = 0.5 * np.asarray(theta, dtype=float)
+    return np.sin(half), np.cos(half)
+
+
+def quaternion_to_yaw(z, w):
+    """Yaw [rad, wrapped] of a quaternion (0, 0, z, w)."""
+    return wrap(2.0 * np.arctan2(z, w))
+
+
+def compass(theta):
+    """
+    What the compass reports for a true heading theta [rad].
+
+    The compass reading travels as a quaternion (sensor_msgs/Imu orientation); this is the
+    heading a robot decodes from it. Both engines use it, so they agree to the last bit.
+    """
+    return quaternion_to_yaw(*yaw_to_quaternion(theta))

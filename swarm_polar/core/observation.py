@@ -22,7 +22,12 @@ import numpy as np
 
 def take_last(values, index):
     """values[..., index] for an index array of the leading shape: (..., M) -> (...)."""
-    return np.take_along_axis(values, np.expand_dims(index, -1), axis=-1)[..., 0]
+    index = np.asarray(index)
+    if index.ndim == 0:
+        return values[..., index]
+    m = values.shape[-1]
+    flat = np.broadcast_to(values, index.shape + (m,)).reshape(-1, m)
+    return flat[np.arange(flat.shape[0]), index.reshape(-1)].reshape(index.shape)
 
 
 class Readings:

@@ -7,7 +7,8 @@ One step k (at sim time k t_s), for every swarm of the batch at once:
   1. sense: RAB readings of neighbours and beacons, with the payloads broadcast in step k-1;
   2. decide: behaviour + posture law + wheel limits (`robot_step`, the same code a robot node
      runs);
-  3. integrate: exact zero-order-hold unicycle step over t_s.
+  3. the world applies the wheel limits again (physics), then integrates the exact
+     zero-order-hold unicycle step over t_s.
 This is the order the ROS world follows in lockstep mode, so both engines give the same
 trajectories. Arrays are float64, deterministic for a seed; each seed draws from its own
 streams, so a seed gives the same run alone or in a batch.
@@ -19,6 +20,7 @@ import time as wallclock
 import numpy as np
 
 from swarm_polar.core import behaviours, kinematics
+from swarm_polar.core.timebase import step_time
 from swarm_polar.core.errors import ParameterError
 from swarm_polar.sim import scenarios
 from swarm_polar.sim.sensing import SensingModel
@@ -36,6 +38,12 @@ class Trace:
     def arrays(self):
         """(times (T,), poses (T, B, N, 3), commands (T, B, N, 2))."""
         return np.array(self.times), np.array(self.poses), np.array(self.commands)
+
+
+def world_limits(v, omega, params):
+    """The wheel limits the world applies to any command (a robot cannot cheat physics)."""
+    return kinematics.saturate(v, omega, params.wheel_radius, params.wheel_base,
+                               params.wheel_max)
 
 
 class BatchEngine:
@@ -70,8 +78,8 @@ class BatchEngine:
 
     @property
     def time(self):
-        """Sim time [s] of the next step."""
-        return self.step_index * self.params.t_s
+        """Sim time [s] of the next step (nanosecond-quantised, as in a message stamp)."""
+        return step_time(self.step_index, self.params.t_s)
 
     def fail(self, robots, seed_index=None):
         """Mark robots failed from now on: they stop where they are and are no longer sensed."""
@@ -86,6 +94,7 @@ class BatchEngine:
         p = self.params
         obs = self.sensing.sense(self.poses, self.payload, self.alive, self.time)
         v, omega, payload, memory = behaviours.robot_step(obs, self.memory, p)
+        v, omega = world_limits(v, omega, p)
         v = np.where(self.alive, v, 0.0)
         omega = np.where(self.alive, omega, 0.0)
         self.poses = kinematics.integrate(self.poses, v, omega, p.t_s)

@@ -10,7 +10,8 @@ for robot i and neighbour j within the sensing radius,
     bearing = wrap(atan2(y_j - y_i, x_j - x_i) - theta_i) (+ noise)    [rad, robot frame]
     payload = what j broadcast in the previous step
 
-and the same for beacons within `landmark_range`. Failed robots are not sensed. Noise and
+and the same for beacons within `landmark_range`. The compass reports the heading as decoded
+from an Imu quaternion (angles.compass). Failed robots are not sensed. Noise and
 dropout (off by default) come from the run's seeded sensing stream.
 
 Neighbour search: all pairs for small swarms or an infinite radius; a cKDTree for large swarms
@@ -22,7 +23,7 @@ import math
 import numpy as np
 from scipy.spatial import cKDTree
 
-from swarm_polar.core.angles import wrap
+from swarm_polar.core.angles import compass, wrap
 from swarm_polar.core.observation import Observation, Readings, take_last
 from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
@@ -33,11 +34,21 @@ class GeometryReadings(Readings):
     """Readings of a batch (B, N, M), bearing and payload computed on demand from geometry."""
 
     def __init__(self, dx, dy, theta, valid, range_, neighbour, payload, bearing_noise):
+        """
+        :param dx: (B, N, M) x_j - x_i [m, world frame]
+        :param dy: (B, N, M) y_j - y_i [m]
+        :param theta: (B, N) headings [rad]
+        :param valid: (B, N, M) bool
+        :param range_: (B, N, M) [m]
+        :param neighbour: (B, N, M) index j of each reading, or None for all pairs (j = column)
+        :param payload: (B, N, P) broadcasts of the previous step
+        :param bearing_noise: (B, N, M) or None
+        """
         self.dx, self.dy, self.theta = dx, dy, theta
         self.valid, self.range = valid, range_
-        self.neighbour = neighbour      # (B, N, M) index of the sensed robot
-        self.source = payload           # (B, N, P) broadcasts of the previous step
-        self.noise = bearing_noise      # (B, N, M) or None
+        self.neighbour = neighbour
+        self.source = payload
+        self.noise = bearing_noise
 
     def _bearing(self, dx, dy, theta, noise):
         b = np.arctan2(dy, dx) - theta
@@ -55,25 +66,30 @@ class GeometryReadings(Readings):
         """Bearings of all readings (B, N, M)."""
         return self._bearing(self.dx, self.dy, self.theta[..., None], self.noise)
 
+    def _sensed(self, index):
+        return index if self.neighbour is None else take_last(self.neighbour, index)
+
     def payload_at(self, index):
         """Payload (B, N, P) of reading `index`."""
-        j = take_last(self.neighbour, index)
-        return np.take_along_axis(self.source, j[..., None], axis=1)
+        j = self._sensed(index)
+        b = np.arange(len(self.source))[:, None]
+        return self.source[b, j]
 
     def payload_all(self, column):
         """Payload column of all readings (B, N, M)."""
-        b, n, m = self.neighbour.shape
-        flat = self.neighbour.reshape(b, n * m)
-        return np.take_along_axis(self.source[..., column], flat, axis=1).reshape(b, n, m)
+        src = self.source[..., column]
+        if self.neighbour is None:
+            return np.broadcast_to(src[:, None, :], self.valid.shape)
+        return src[np.arange(len(src))[:, None, None], self.neighbour]
 
 
-def _neighbours_dense(xy, radius):
-    b, n, _ = xy.shape
-    dx = xy[:, None, :, 0] - xy[:, :, None, 0]    # dx[b, i, j] = x_j - x_i
-    dy = xy[:, None, :, 1] - xy[:, :, None, 1]
-    neighbour = np.broadcast_to(np.arange(n), (b, n, n))
-    valid = ~np.eye(n, dtype=bool)[None]
-    return dx, dy, neighbour, valid
+def _neighbours_dense(xy):
+    """All pairs: (dx, dy, None, valid) with dx[b, i, j] = x_j - x_i and valid = (i != j)."""
+    n = xy.shape[1]
+    x, y = xy[..., 0], xy[..., 1]
+    dx = x[:, None, :] - x[:, :, None]
+    dy = y[:, None, :] - y[:, :, None]
+    return dx, dy, None, ~np.eye(n, dtype=bool)[None]
 
 
 def _neighbours_tree(xy, radius):
@@ -99,6 +115,13 @@ def _neighbours_tree(xy, radius):
     dx = xy[rows, neighbour, 0] - xy[:, :, None, 0]
     dy = xy[rows, neighbour, 1] - xy[:, :, None, 1]
     return dx, dy, neighbour, valid
+
+
+def distance(dx, dy):
+    """Range sqrt(dx^2 + dy^2) [m]: the one formula both engines use for every reading."""
+    d = dx * dx
+    d += dy * dy
+    return np.sqrt(d, out=d)
 
 
 class SensingModel:
@@ -151,13 +174,18 @@ class SensingModel:
         xy = poses[..., :2]
         theta = poses[..., 2]
         if self.dense:
-            dx, dy, neighbour, valid = _neighbours_dense(xy, p.sensing_radius)
+            dx, dy, neighbour, valid = _neighbours_dense(xy)
         else:
             dx, dy, neighbour, valid = _neighbours_tree(xy, p.sensing_radius)
-        range_ = np.hypot(dx, dy)
-        valid = valid & (range_ <= p.sensing_radius)
-        valid = valid & np.take_along_axis(
-            alive, neighbour.reshape(len(alive), -1), axis=1).reshape(valid.shape)
+        range_ = distance(dx, dy)
+        if not math.isinf(p.sensing_radius):
+            valid = valid & (range_ <= p.sensing_radius)
+        if not alive.all():
+            if neighbour is None:
+                valid = valid & alive[:, None, :]
+            else:
+                valid = valid & alive[np.arange(len(alive))[:, None, None], neighbour]
+        valid = np.broadcast_to(valid, range_.shape)
         bearing_noise = None
         if self.noisy:
             range_, valid, bearing_noise = self._perturb(range_, valid, range_.shape[1:])
@@ -166,7 +194,7 @@ class SensingModel:
         # Beacons.
         lx = self.landmarks[:, None, :, 0] - xy[..., 0, None]
         ly = self.landmarks[:, None, :, 1] - xy[..., 1, None]
-        l_range = np.hypot(lx, ly)
+        l_range = distance(lx, ly)
         l_valid = l_range <= p.landmark_range
         l_noise = None
         if self.noisy and lx.shape[-1] > 0:
@@ -174,4 +202,4 @@ class SensingModel:
         l_bearing = np.arctan2(ly, lx) - theta[..., None]
         if l_noise is not None:
             l_bearing = l_bearing + l_noise
-        return Observation(readings, l_range, wrap(l_bearing), l_valid, theta, time)
+        return Observation(readings, l_range, wrap(l_bearing), l_valid, compass(theta), time)

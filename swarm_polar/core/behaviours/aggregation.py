@@ -17,11 +17,16 @@ MEMORY = ()
 LANDMARKS = ()
 
 
+_FAR_AWAY = 1e300   # added to (subtracted from) invalid ranges; branch-free, unlike np.where
+
+
 def nearest_farthest(readings):
     """Indices of the nearest and farthest valid reading, and whether any reading is valid."""
     valid = readings.valid
-    near = np.argmin(np.where(valid, readings.range, np.inf), axis=-1)
-    far = np.argmax(np.where(valid, readings.range, -np.inf), axis=-1)
+    penalty = np.multiply(~valid, _FAR_AWAY)
+    near = np.argmin(readings.range + penalty, axis=-1)
+    np.subtract(readings.range, penalty, out=penalty)
+    far = np.argmax(penalty, axis=-1)
     return near, far, valid.any(axis=-1)
 
 

@@ -1,0 +1,69 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Batch engine throughput: robot-steps per second over whole runs.
+
+Cases (issue 2): N = 100 with 32 seeds batched (all pairs), N = 1000 and N = 10,000 with a 5 m
+sensing radius (cKDTree); for N > 100 the workspace grows to keep 100 robots per 80 x 80 m.
+Run: .venv/bin/python benchmarks/bench_engine.py [--iterations 2000] [--quick]
+"""
+
+import argparse
+import math
+import sys
+import time
+
+from machine import describe
+
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.sim.engine import BatchEngine
+
+TARGETS = {100: 1_000_000, 1000: 500_000, 10000: 300_000}
+
+
+def case(behaviour, n, seeds, radius, iterations, chunk=250):
+    """Run one case; returns (robot-steps/s overall, list of (step, robot-steps/s) chunks)."""
+    workspace = 80.0 * math.sqrt(max(n, 100) / 100.0)
+    p = SwarmParams(behaviour=behaviour, robots=n, iterations=iterations,
+                    sensing_radius=radius, workspace=workspace)
+    engine = BatchEngine(p, seeds=list(range(seeds)))
+    chunks = []
+    start = time.perf_counter()
+    done = 0
+    while done < iterations:
+        k = min(chunk, iterations - done)
+        t0 = time.perf_counter()
+        engine.run(iterations=k)
+        chunks.append((done + k, k * n * seeds / (time.perf_counter() - t0)))
+        done += k
+    total = time.perf_counter() - start
+    return iterations * n * seeds / total, chunks, total
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--iterations', type=int, default=2000)
+    parser.add_argument('--quick', action='store_true', help='200 iterations per case')
+    args = parser.parse_args()
+    iterations = 200 if args.quick else args.iterations
+    print(describe())
+    print(f'iterations per run: {iterations}')
+    rows = [('aggregation', 100, 32, 20.0), ('rendezvous', 100, 32, 20.0),
+            ('flocking', 100, 32, math.inf),
+            ('aggregation', 1000, 1, 5.0), ('rendezvous', 1000, 1, 5.0),
+            ('aggregation', 10000, 1, 5.0), ('rendezvous', 10000, 1, 5.0)]
+    print(f"{'behaviour':<12}{'N':>7}{'seeds':>6}{'radius':>8}{'robot-steps/s':>16}"
+          f"{'target':>12}{'wall s':>8}  per-chunk robot-steps/s (first -> last)")
+    ok = True
+    for behaviour, n, seeds, radius in rows:
+        rate, chunks, wall = case(behaviour, n, seeds, radius, iterations)
+        target = TARGETS[n]
+        ok &= rate >= target
+        print(f'{behaviour:<12}{n:>7}{seeds:>6}{radius:>8}{rate:>16,.0f}{target:>12,}'
+              f'{wall:>8.1f}  {chunks[0][1]:,.0f} -> {chunks[-1][1]:,.0f}', flush=True)
+    print('all targets met' if ok else 'some targets NOT met')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
