@@ -25,6 +25,9 @@ setup(
     entry_points={
         'console_scripts': [
             'swarm-polar = swarm_polar.cli:main',
+            'world = swarm_polar.nodes.world:main',
+            'robot = swarm_polar.nodes.robot:main',
+            'spawn_swarm = swarm_polar.spawner:main',
         ],
     },
 )

@@ -51,22 +51,28 @@ def add_run_options(parser, config_flags=('--config',)):
                         help='override any parameter (repeatable), e.g. --set k1=0.5')
 
 
-def params_from_args(args):
-    """SwarmParams from parsed run options (validated; raises ParameterError/InputError)."""
-    values = {}
-    if args.config:
-        values.update(read_sections(args.config))
-        known = set(SwarmParams.names())
-        values = {k: v for k, v in values.items() if k in known}
+def params_from_args(args, extra=()):
+    """
+    SwarmParams (and instances of the `extra` parameter classes) from parsed run options.
+
+    :param extra: further _Validated classes (e.g. WorldParams) that --set may address
+    :returns: SwarmParams if no extra, else a tuple (SwarmParams, *extras)
+    :raises ParameterError, InputError: bad value, unknown name, unreadable file
+    """
+    classes = (SwarmParams, *extra)
+    file_values = read_sections(args.config) if args.config else {}
+    values = [{k: v for k, v in file_values.items() if k in cls.names()} for cls in classes]
     for name in ('behaviour', 'robots', 'seed', 'iterations', 'initial'):
         value = getattr(args, name)
         if value is not None:
-            values[name] = value
+            values[0][name] = value
     for text in args.set:
         name, value = parse_assignment(text)
-        if name not in SwarmParams.names():
-            msg = (f'unknown parameter {name!r} in --set '
-                   f'(known: {", ".join(SwarmParams.names())})')
+        owner = [k for k, cls in enumerate(classes) if name in cls.names()]
+        if not owner:
+            known = sorted(n for cls in classes for n in cls.names())
+            msg = f'unknown parameter {name!r} in --set (known: {", ".join(known)})'
             raise ParameterError(msg)
-        values[name] = value
-    return SwarmParams.from_mapping(values)
+        values[owner[0]][name] = value
+    built = tuple(cls.from_mapping(v) for cls, v in zip(classes, values))
+    return built[0] if not extra else built

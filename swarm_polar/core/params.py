@@ -62,7 +62,7 @@ def _coerce(name, value, kind):
             return float(value)
         if isinstance(value, str):
             try:
-                return float(value)
+                return float(value.replace('.inf', 'inf'))   # YAML writes infinity as .inf
             except ValueError:
                 pass
     elif kind is str:
@@ -210,6 +210,14 @@ class WorldParams(_Validated):
                                     lo=0.0, lo_open=True)
     start_timeout: float = _field(60.0, 'wait at most this long for all robots to connect', 's',
                                   lo=0.0, lo_open=True)
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotParams(_Validated):
+    """What only a robot node needs on top of SwarmParams."""
+
+    stale_after: float = _field(1.0, 'stop (zero velocity) when sensing is older than this',
+                                's', lo=0.0, lo_open=True)
 
 
 def parse_assignment(text):

@@ -1,0 +1,138 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The spawner's monitor: follows a run through /clock, swarm/poses and swarm/events.
+
+Prints progress (step, sim time, steps/s, live robots) every few seconds, reports failures and
+crashed processes, and feeds swarm/poses to the batch engine's trackers so a ROS run gets the
+same timing metrics (e.g. rendezvous time) as a batch run.
+"""
+
+import json
+import time
+
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64MultiArray, String
+
+from swarm_polar.core.timebase import step_time
+from swarm_polar.nodes import convert
+from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS
+from swarm_polar.sim import scenarios
+from swarm_polar.sim.trackers import RendezvousTracker
+
+PROGRESS_EVERY = 2.0   # seconds
+
+
+class _State:
+    """What a tracker reads of an engine: poses (1, N, 3), alive (1, N), time."""
+
+    def __init__(self, n):
+        self.poses = None
+        self.alive = np.ones((1, n), dtype=bool)
+        self.time = 0.0
+
+
+class Monitor:
+    """Follow a run from the spawner process."""
+
+    def __init__(self, params, say):
+        self.params = params
+        self.say = say
+        rclpy.init(args=[])
+        self.node = Node('spawn_swarm_monitor', start_parameter_services=False)
+        self.node.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS)
+        self.node.create_subscription(ClockMsg, '/clock', self.on_clock, QOS)
+        self.node.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses, QOS)
+        self.started = None
+        self.finished = None
+        self.sim_time = 0.0
+        self.poses_seen = 0
+        self.state = _State(params.robots)
+        self.tracker = None
+        if params.behaviour == 'rendezvous':
+            self.tracker = RendezvousTracker(params, scenarios.landmarks(params, params.seed)[None])
+
+    def on_event(self, msg):
+        """Report started / failed / finished events."""
+        event = json.loads(msg.data)
+        kind = event.get('event')
+        if kind == 'started':
+            self.started = time.monotonic()
+            self.say(f"spawn_swarm: all robots connected after "
+                     f"{event['discovery_seconds']:.1f} s; running")
+        elif kind == 'failed':
+            self.state.alive[0, event['index']] = False
+            self.say(f"spawn_swarm: {event['robot']} failed at step {event['step']}: "
+                     f"{event['reason']}")
+        elif kind == 'finished':
+            self.finished = event
+
+    def on_clock(self, msg):
+        """Track sim time."""
+        self.sim_time = msg.clock.sec + msg.clock.nanosec * 1e-9
+
+    def on_poses(self, msg):
+        """Feed ground truth to the trackers (the k-th poses message is step k)."""
+        if self.tracker is None:
+            return
+        self.state.poses = convert.untable(msg, POSE_COLUMNS)[None]
+        self.state.time = step_time(self.poses_seen, self.params.t_s)
+        self.poses_seen += 1
+        self.tracker.update(self.state)
+
+    def timing(self):
+        """Tracker summary of the run (empty when no tracker applies)."""
+        return self.tracker.summary()[0] if self.tracker is not None else {}
+
+    def watch(self, swarm, timeout=0.0):
+        """Spin until the run finishes, the world dies or the timeout passes; exit status."""
+        start = last_print = time.monotonic()
+        reported = set()
+        world = swarm.world()
+        while rclpy.ok():
+            rclpy.spin_once(self.node, timeout_sec=0.1)
+            now = time.monotonic()
+            for label, code in swarm.crashed():
+                if label not in reported:
+                    reported.add(label)
+                    self.say(f'spawn_swarm: process "{label}" died (status {code})')
+            if self.finished is not None:
+                # Let the world exit by itself, then report.
+                while world is not None and world.poll() is None and time.monotonic() - now < 5:
+                    time.sleep(0.05)
+                ok = self.finished.get('ok', False)
+                self.say(f"spawn_swarm: run finished after {self.finished['step']} steps "
+                         f"({self.finished['wall_seconds']:.1f} s), "
+                         f"failed robots: {self.finished['failed'] or 'none'}")
+                return 0 if ok else 1
+            if world is not None and world.poll() is not None:
+                self.say(f'spawn_swarm: the world exited (status {world.returncode}) '
+                         'before the run finished')
+                return 1
+            if timeout and now - start > timeout:
+                self.say(f'spawn_swarm: timeout after {timeout:.0f} s')
+                return 1
+            if now - last_print >= PROGRESS_EVERY:
+                last_print = now
+                self.progress(now)
+        return 1
+
+    def progress(self, now):
+        """One progress line."""
+        if self.started is None:
+            self.say('spawn_swarm: waiting for the robots to connect ...')
+            return
+        step = round(self.sim_time / self.params.t_s)
+        rate = step / max(now - self.started, 1e-9)
+        live = int(self.state.alive.sum())
+        self.say(f'spawn_swarm: step {step}/{self.params.iterations}  '
+                 f't = {self.sim_time:.1f} s  {rate:.0f} steps/s  '
+                 f'live {live}/{self.params.robots}')
+
+    def close(self):
+        """Destroy the node and shut rclpy down."""
+        self.node.destroy_node()
+        rclpy.try_shutdown()

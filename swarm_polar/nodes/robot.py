@@ -1,0 +1,129 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+One robot: `ros2 run swarm_polar robot --ros-args -r __ns:=/robot_7 --params-file F`.
+
+Subscribes only to its own relative topics `rab` (Float64MultiArray table: range, bearing,
+landmark, payload...) and `imu` (compass). When it has both readings of a step it runs its
+behaviour through the core (`robot_step`: behaviour, posture law, wheel limits) and publishes
+`broadcast` (its payload, behaviours with a payload only) then `cmd_vel` (geometry_msgs/Twist).
+It reads the sim time from the compass stamp. It knows nothing global: no other robot's topics,
+no ground truth. If its sensing goes stale (parameter stale_after, wall clock) it publishes a
+zero velocity once.
+"""
+
+import sys
+import time
+
+import numpy as np
+from geometry_msgs.msg import Twist
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray
+
+from swarm_polar.core import behaviours
+from swarm_polar.core.params import RobotParams, SwarmParams
+from swarm_polar.nodes import convert
+from swarm_polar.nodes import params as node_params
+from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+
+QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class RobotNode(Node):
+    """A swarm robot running one behaviour on what its own sensors report."""
+
+    def __init__(self, namespace=None, lean=False):
+        """
+        :param namespace: e.g. '/robot_3' (None: from the command line remapping)
+        :param lean: no parameter services and no rosout (halves memory in big swarms)
+        """
+        super().__init__('robot', namespace=namespace, start_parameter_services=not lean,
+                         enable_rosout=not lean)
+        self.params = node_params.declare(self, SwarmParams)
+        self.robot_params = node_params.declare(self, RobotParams)
+        self.behaviour = behaviours.get(self.params.behaviour)
+        self.columns = convert.rab_columns(self.behaviour)
+        self.memory = behaviours.initial_memory(self.params.behaviour, ())
+        self.rab = None
+        self.imu = None
+        self.pending = None
+        self.last_sensing = time.monotonic()
+        self.stopped = True
+        self.steps = 0
+        self.create_subscription(Float64MultiArray, 'rab', self.on_rab, QOS)
+        self.create_subscription(Imu, 'imu', self.on_imu, QOS)
+        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QOS)
+        self.broadcast_pub = None
+        if self.behaviour.PAYLOAD:
+            self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(min(0.02, self.robot_params.stale_after / 4), self.on_timer,
+                          clock=steady)
+
+    def on_rab(self, msg):
+        """Store this step's RAB readings."""
+        try:
+            self.rab = convert.untable(msg, self.columns)
+        except ValueError as err:
+            self.get_logger().warning(f'malformed rab message ignored: {err}',
+                                      throttle_duration_sec=5.0)
+            return
+        self.try_step()
+
+    def on_imu(self, msg):
+        """Store this step's compass reading."""
+        self.imu = msg
+        self.try_step()
+
+    def try_step(self):
+        """Run one control iteration once both readings of the step are in."""
+        if self.rab is None or self.imu is None:
+            return
+        obs = convert.observation(self.rab, self.imu, self.behaviour)
+        self.rab = self.imu = None
+        v, omega, payload, self.memory = behaviours.robot_step(obs, self.memory, self.params)
+        twist = Twist()
+        twist.linear.x = float(v)
+        twist.angular.z = float(omega)
+        reply = (convert.vector(payload) if self.broadcast_pub else None, twist)
+        self.last_sensing = time.monotonic()
+        self.steps += 1
+        self.stopped = False
+        self.pending = reply
+        self.flush()
+
+    def flush(self):
+        """Publish the pending reply once the world's subscriptions are matched."""
+        if self.pending is None:
+            return
+        if self.cmd_pub.get_subscription_count() == 0:
+            return
+        if self.broadcast_pub is not None and self.broadcast_pub.get_subscription_count() == 0:
+            return
+        payload, twist = self.pending
+        self.pending = None
+        if payload is not None:
+            self.broadcast_pub.publish(payload)
+        self.cmd_pub.publish(twist)
+
+    def on_timer(self):
+        """Retry a pending reply; stop when sensing is stale."""
+        self.flush()
+        stale = time.monotonic() - self.last_sensing > self.robot_params.stale_after
+        if stale and not self.stopped:
+            self.stopped = True
+            self.cmd_pub.publish(Twist())
+            self.get_logger().info('sensing stale: stopped')
+
+
+def main(args=None):
+    """`robot` executable: one robot, namespace from the command line (-r __ns:=/robot_i)."""
+    die_with_parent()
+    return run_nodes(lambda: [RobotNode()], args=args, label='robot')
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv))

@@ -1,0 +1,42 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Several robot nodes in one process, on one executor (what the spawner starts).
+
+    python -m swarm_polar.nodes.robot_group --indices 0,1,2 [--lean] --ros-args --params-file F
+"""
+
+import argparse
+import sys
+
+from rclpy.utilities import remove_ros_args
+
+from swarm_polar.nodes.robot import RobotNode
+from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+from swarm_polar.nodes.world import robot_name
+
+
+def parse_indices(text):
+    """'0,1,5-7' -> [0, 1, 5, 6, 7]."""
+    out = []
+    for part in text.split(','):
+        lo, _, hi = part.partition('-')
+        out.extend(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
+def main(argv=None):
+    """Run the robots named by --indices until interrupted."""
+    argv = sys.argv if argv is None else argv
+    parser = argparse.ArgumentParser(prog='robot_group')
+    parser.add_argument('--indices', required=True, type=parse_indices)
+    parser.add_argument('--lean', action='store_true',
+                        help='no parameter services, no rosout (less memory)')
+    args = parser.parse_args(remove_ros_args(argv)[1:])
+    die_with_parent()
+    return run_nodes(lambda: [RobotNode(namespace='/' + robot_name(i), lean=args.lean)
+                              for i in args.indices], args=argv, label='robot_group')
+
+
+if __name__ == '__main__':
+    sys.exit(main())

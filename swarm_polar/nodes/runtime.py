@@ -1,0 +1,68 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Process plumbing shared by the node executables: executor choice, clean shutdown."""
+
+import ctypes
+import signal
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+from swarm_polar.core.errors import SwarmPolarError
+
+
+def make_executor():
+    """The EventsExecutor (about 4x faster here), or the single-threaded one if missing."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:   # pragma: no cover - always present on Jazzy
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
+def die_with_parent():
+    """Ask Linux to SIGTERM this process when its parent dies (no orphans after a crash)."""
+    try:
+        libc = ctypes.CDLL('libc.so.6', use_errno=True)
+        libc.prctl(1, signal.SIGTERM)   # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):   # pragma: no cover - not Linux
+        pass
+
+
+def run_nodes(build, args=None, until=None, label='swarm_polar'):
+    """
+    Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
+
+    rclpy's own SIGINT/SIGTERM handlers shut the context down; spinning in short spin_once
+    slices (the EventsExecutor's spin() stays in C++ and never hands back control) notices it.
+
+    :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
+    :param args: command line (with --ros-args ...)
+    :param until: optional callable() -> bool; spinning stops when it returns True
+    :returns: exit status
+    """
+    rclpy.init(args=args)
+    nodes = []
+    try:
+        nodes = build()
+    except SwarmPolarError as err:
+        print(f'{label}: error: {err}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    status = 0
+    try:
+        while rclpy.ok() and not (until is not None and until()):
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        status = 130
+    finally:
+        for node in nodes:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+    return status

@@ -1,0 +1,333 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The kinematic world: `ros2 run swarm_polar world --ros-args --params-file F`.
+
+Holds the ground truth of every robot and simulates its sensors with the batch engine's
+sensing model (B = 1), so a lockstep run reproduces the batch engine step for step.
+
+Per step k:
+  publish robot_<i>/imu (compass, stamped t_k) and robot_<i>/rab (readings table) to every live
+  robot; collect robot_<i>/cmd_vel (and robot_<i>/broadcast for behaviours with a payload);
+  apply the wheel limits (a robot cannot cheat physics); integrate over t_s; publish /clock
+  (t_{k+1}), swarm/poses and swarm/commands.
+
+Stepping (parameter `mode`): `lockstep` advances as soon as every live robot answered;
+`realtime` steps on a wall-clock timer (t_s / realtime_factor) with the latest commands. A robot
+that has not answered within `deadline` seconds is marked failed: it is logged, reported on
+swarm/events, stops where it is and is no longer sensed. NaN/inf or malformed commands are
+dropped, counted and reported; the state never becomes NaN.
+
+swarm/poses carries one (N, 3) table x, y, theta per step: the first is the initial state
+(t = 0), the k-th after k steps. swarm/events (std_msgs/String, JSON, transient local) carries
+'started', 'failed', 'rejected' and 'finished' events; the node exits 0 after 'finished'.
+"""
+
+import json
+import math
+import sys
+import time
+
+import numpy as np
+from geometry_msgs.msg import Twist
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray, String
+
+from swarm_polar.core import behaviours, kinematics
+from swarm_polar.core.params import SwarmParams, WorldParams
+from swarm_polar.core.timebase import step_stamp
+from swarm_polar.nodes import convert
+from swarm_polar.nodes import params as node_params
+from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+from swarm_polar.sim import scenarios
+from swarm_polar.sim.engine import world_limits
+from swarm_polar.sim.sensing import SensingModel
+
+QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+POSE_COLUMNS = ('x', 'y', 'theta')
+COMMAND_COLUMNS = ('v', 'omega')
+
+
+def robot_name(i):
+    """Namespace of robot i (relative)."""
+    return f'robot_{i}'
+
+
+class WorldNode(Node):
+    """Kinematic simulator of the swarm and its sensors."""
+
+    def __init__(self, **kwargs):
+        super().__init__('world', **kwargs)
+        self.params = p = node_params.declare(self, SwarmParams)
+        self.world_params = node_params.declare(self, WorldParams)
+        self.behaviour = behaviours.get(p.behaviour)
+        n = p.robots
+        self.n_payload = len(self.behaviour.PAYLOAD)
+        self.poses = scenarios.initial_postures(p, p.seed)[None].copy()
+        self.initial = self.poses.copy()
+        self.landmarks = scenarios.landmarks(p, p.seed)[None]
+        self.sensing = SensingModel(p, [p.seed], self.landmarks)
+        self.payload = np.full((1, n, self.n_payload), np.nan)
+        self.alive = np.ones((1, n), dtype=bool)
+        self.command = np.zeros((n, 2))
+        self.next_payload = np.full((n, self.n_payload), np.nan)
+        self.got_cmd = np.zeros(n, dtype=bool)
+        self.got_payload = np.zeros(n, dtype=bool)
+        self.last_heard = np.zeros(n)
+        self.rejected = 0
+        self.step_index = 0
+        self.state = 'waiting'
+        self.done = False
+        self.sent_at = 0.0
+        self.started_at = time.monotonic()
+        self.run_started = None
+        self.columns = convert.rab_columns(self.behaviour)
+
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', QOS)
+        self.poses_pub = self.create_publisher(Float64MultiArray, 'swarm/poses', QOS)
+        self.commands_pub = self.create_publisher(Float64MultiArray, 'swarm/commands', QOS)
+        self.events_pub = self.create_publisher(String, 'swarm/events', EVENTS_QOS)
+        self.rab_pubs, self.imu_pubs, self.cmd_subs, self.payload_subs = [], [], [], []
+        for i in range(n):
+            name = robot_name(i)
+            self.rab_pubs.append(self.create_publisher(Float64MultiArray, f'{name}/rab', QOS))
+            self.imu_pubs.append(self.create_publisher(Imu, f'{name}/imu', QOS))
+            self.cmd_subs.append(self.create_subscription(
+                Twist, f'{name}/cmd_vel', lambda msg, i=i: self.on_cmd(i, msg), QOS))
+            if self.n_payload:
+                self.payload_subs.append(self.create_subscription(
+                    Float64MultiArray, f'{name}/broadcast',
+                    lambda msg, i=i: self.on_payload(i, msg), QOS))
+        self.imu_msgs = [Imu() for _ in range(n)]
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timer = self.create_timer(0.02, self.on_timer, clock=steady)
+        self.realtime_timer = None
+        self.get_logger().info(
+            f'{p.behaviour} with {n} robots, seed {p.seed}, {p.iterations} iterations, '
+            f'{self.world_params.mode}; waiting for robots')
+
+    # -- events -----------------------------------------------------------------------------
+    def event(self, kind, **fields):
+        """Publish one JSON event on swarm/events."""
+        fields.update(event=kind, step=int(self.step_index))
+        self.events_pub.publish(String(data=json.dumps(fields)))
+
+    def fail(self, i, reason):
+        """Mark robot i failed: stops where it is, no longer sensed."""
+        if not self.alive[0, i]:
+            return
+        self.alive[0, i] = False
+        self.command[i] = 0.0
+        self.get_logger().warning(f'{robot_name(i)} failed at step {self.step_index}: {reason}')
+        self.event('failed', robot=robot_name(i), index=int(i), reason=reason)
+
+    def reject(self, i, what, why):
+        """Drop a bad message from robot i, count it, warn (throttled)."""
+        self.rejected += 1
+        self.get_logger().warning(f'rejected {what} from {robot_name(i)}: {why} '
+                                  f'({self.rejected} rejected so far)',
+                                  throttle_duration_sec=2.0)
+        self.event('rejected', robot=robot_name(i), index=int(i), topic=what, reason=why)
+
+    # -- connection -------------------------------------------------------------------------
+    def connected(self, i):
+        """Whether robot i's topics are matched both ways."""
+        ok = (self.rab_pubs[i].get_subscription_count() > 0
+              and self.imu_pubs[i].get_subscription_count() > 0
+              and self.cmd_subs[i].get_publisher_count() > 0)
+        if ok and self.n_payload:
+            ok = self.payload_subs[i].get_publisher_count() > 0
+        return ok
+
+    def try_start(self):
+        """Start once every robot is connected, or at start_timeout with those that are."""
+        missing = [i for i in range(self.params.robots) if not self.connected(i)]
+        waited = time.monotonic() - self.started_at
+        if missing and waited < self.world_params.start_timeout:
+            return
+        for i in missing:
+            self.fail(i, f'not connected within start_timeout = '
+                         f'{self.world_params.start_timeout} s')
+        if not self.alive.any():
+            self.get_logger().error('no robot connected; giving up')
+            self.finish(ok=False)
+            return
+        self.state = 'running'
+        self.run_started = time.monotonic()
+        self.last_heard[:] = self.run_started
+        self.get_logger().info(f'all robots connected after {waited:.1f} s; running')
+        self.event('started', robots=int(self.alive.sum()), discovery_seconds=waited)
+        self.publish_state()
+        if self.world_params.mode == 'lockstep':
+            self.publish_sensing()
+        else:
+            steady = Clock(clock_type=ClockType.STEADY_TIME)
+            period = self.params.t_s / self.world_params.realtime_factor
+            self.publish_sensing()
+            self.realtime_timer = self.create_timer(period, self.on_realtime_tick, clock=steady)
+
+    # -- replies ----------------------------------------------------------------------------
+    def on_cmd(self, i, msg):
+        """A robot's velocity command for the current step."""
+        if self.state != 'running' or not self.alive[0, i]:
+            return
+        v, omega = msg.linear.x, msg.angular.z
+        if not (math.isfinite(v) and math.isfinite(omega)):
+            self.reject(i, 'cmd_vel', 'non-finite velocity')
+            return
+        self.command[i] = (v, omega)
+        self.got_cmd[i] = True
+        self.last_heard[i] = time.monotonic()
+        if self.world_params.mode == 'lockstep':
+            self.maybe_advance()
+
+    def on_payload(self, i, msg):
+        """A robot's broadcast payload for the current step."""
+        if self.state != 'running' or not self.alive[0, i]:
+            return
+        payload = convert.unvector(msg)
+        if len(payload) != self.n_payload or not np.all(np.isfinite(payload)):
+            self.reject(i, 'broadcast', f'expected {self.n_payload} finite values')
+            return
+        self.next_payload[i] = payload
+        self.got_payload[i] = True
+        if self.world_params.mode == 'lockstep':
+            self.maybe_advance()
+
+    def answered(self):
+        """Mask of robots that answered the current step (cmd_vel and payload if any)."""
+        ok = self.got_cmd.copy()
+        if self.n_payload:
+            ok &= self.got_payload
+        return ok
+
+    def maybe_advance(self):
+        """Lockstep: integrate as soon as every live robot answered."""
+        live = self.alive[0]
+        if np.all(self.answered()[live]):
+            self.advance()
+
+    # -- stepping ---------------------------------------------------------------------------
+    def publish_sensing(self):
+        """Publish compass and RAB readings of the current step to every live robot."""
+        p = self.params
+        obs = self.sensing.sense(self.poses, self.payload, self.alive,
+                                 time=None)
+        nb = obs.neighbours
+        n = p.robots
+        cols = [nb.range[0], nb.bearing_all()[0], np.full((n, n), convert.ROBOT)]
+        cols += [nb.payload_all(c)[0] for c in range(self.n_payload)]
+        robots = np.stack(cols, axis=-1)                        # (N, N, C)
+        valid = nb.valid[0]
+        n_lm = obs.landmark_range.shape[-1]
+        lm = np.concatenate([
+            np.stack([obs.landmark_range[0], obs.landmark_bearing[0],
+                      np.broadcast_to(np.arange(n_lm, dtype=float), (n, n_lm))], axis=-1),
+            np.full((n, n_lm, self.n_payload), np.nan)], axis=-1)  # (N, L, C)
+        stamp = step_stamp(self.step_index, p.t_s)
+        self.got_cmd[:] = False
+        self.got_payload[:] = False
+        self.sent_at = time.monotonic()
+        for i in np.flatnonzero(self.alive[0]):
+            rows = np.concatenate([robots[i][valid[i]], lm[i][obs.landmark_valid[0, i]]])
+            self.imu_pubs[i].publish(convert.fill_imu(self.imu_msgs[i], self.poses[0, i, 2],
+                                                      stamp))
+            self.rab_pubs[i].publish(convert.table(rows, self.columns))
+
+    def advance(self):
+        """Apply the commands, integrate one step, publish the new state."""
+        p = self.params
+        live = self.alive[0]
+        v = np.where(live, self.command[:, 0], 0.0)
+        omega = np.where(live, self.command[:, 1], 0.0)
+        v, omega = world_limits(v, omega, p)
+        self.applied = np.column_stack([v, omega])
+        self.poses = kinematics.integrate(self.poses, v[None], omega[None], p.t_s)
+        self.payload = np.where(live[:, None], self.next_payload, np.nan)[None]
+        self.step_index += 1
+        self.publish_state(commands=True)
+        if self.step_index >= p.iterations:
+            self.finish(ok=True)
+        elif self.world_params.mode == 'lockstep':
+            self.publish_sensing()
+
+    def publish_state(self, commands=False):
+        """Publish /clock, swarm/poses (and swarm/commands after a step)."""
+        clock = ClockMsg()
+        clock.clock.sec, clock.clock.nanosec = step_stamp(self.step_index, self.params.t_s)
+        self.clock_pub.publish(clock)
+        self.poses_pub.publish(convert.table(self.poses[0], POSE_COLUMNS, 'robots'))
+        if commands:
+            self.commands_pub.publish(convert.table(self.applied, COMMAND_COLUMNS, 'robots'))
+
+    def on_realtime_tick(self):
+        """Realtime: integrate with the latest commands, then sense the next step."""
+        if self.state != 'running':
+            return
+        self.advance()
+        if self.state == 'running':
+            self.publish_sensing()
+
+    def on_timer(self):
+        """Start-up matching, deadlines."""
+        if self.state == 'waiting':
+            self.try_start()
+        elif self.state == 'running':
+            now = time.monotonic()
+            deadline = self.world_params.deadline
+            if self.world_params.mode == 'lockstep':
+                if now - self.sent_at > deadline:
+                    late = np.flatnonzero(self.alive[0] & ~self.answered())
+                    for i in late:
+                        self.fail(i, f'no answer within deadline = {deadline} s')
+                    self.maybe_advance()
+            else:
+                for i in np.flatnonzero(self.alive[0] & (now - self.last_heard > deadline)):
+                    self.fail(i, f'silent for more than deadline = {deadline} s')
+                if not self.alive.any():
+                    self.finish(ok=False)
+
+    def finish(self, ok):
+        """Report the end of the run and stop stepping."""
+        if self.state == 'finished':
+            return
+        self.state = 'finished'
+        self.ok = ok
+        wall = time.monotonic() - (self.run_started or self.started_at)
+        failed = [int(i) for i in np.flatnonzero(~self.alive[0])]
+        self.event('finished', ok=ok, failed=failed, rejected=self.rejected,
+                   wall_seconds=wall, final_postures=self.poses[0].tolist())
+        rate = self.step_index / wall if wall > 0 else math.inf
+        self.get_logger().info(f'finished: {self.step_index} steps in {wall:.2f} s '
+                               f'({rate:.0f} steps/s), {len(failed)} failed')
+        self.finished_at = time.monotonic()
+
+    def linger_over(self):
+        """True a moment after the run finished (lets subscribers receive the last messages)."""
+        return self.state == 'finished' and time.monotonic() - self.finished_at > 0.5
+
+
+def main(args=None):
+    """`world` executable."""
+    die_with_parent()
+    nodes = []
+
+    def build():
+        nodes.append(WorldNode())
+        return nodes
+
+    status = run_nodes(build, args=args, label='world',
+                       until=lambda: bool(nodes) and nodes[0].linger_over())
+    if status == 0 and nodes and not getattr(nodes[0], 'ok', False):
+        status = 1
+    return status
+
+
+if __name__ == '__main__':
+    sys.exit(main(sys.argv))

@@ -1,0 +1,196 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Start a ROS 2 swarm: N robot nodes over P processes, optionally the world (and metrics node).
+
+    scripts/spawn_swarm.py --params-file config/aggregation.yaml --with-world --robots 10
+
+Every process reads one generated params file holding the fully merged parameters (defaults <
+--params-file < run options < --set), so all nodes agree. The spawner hosts a small monitor
+node that prints progress from /clock and swarm/events, stops every process it started when the
+run ends or on Ctrl-C, and exits non-zero when a node crashed or the run did not finish.
+"""
+
+import argparse
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+from swarm_polar.core.errors import SwarmPolarError
+from swarm_polar.core.params import RobotParams, WorldParams
+from swarm_polar.run_options import add_run_options, params_from_args, positive_int
+
+STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
+
+
+def default_processes(robots):
+    """A few processes: one per core, and no more than the robots."""
+    return max(1, min(robots, os.cpu_count() or 1))
+
+
+def split(robots, processes):
+    """Robot indices of each process, as contiguous blocks of near-equal size."""
+    base, extra = divmod(robots, processes)
+    out, start = [], 0
+    for k in range(processes):
+        size = base + (1 if k < extra else 0)
+        out.append(list(range(start, start + size)))
+        start += size
+    return [b for b in out if b]
+
+
+def build_parser():
+    """Command-line options of the spawner."""
+    parser = argparse.ArgumentParser(
+        prog='spawn_swarm', description='Start N robot nodes (and optionally the world).')
+    add_run_options(parser, config_flags=('--params-file', '--config'))
+    parser.add_argument('--processes', type=positive_int, metavar='P',
+                        help='robot processes (default: one per core; P = N: one per robot)')
+    parser.add_argument('--with-world', action='store_true',
+                        help='also start the world node (the one-command run)')
+    parser.add_argument('--json', metavar='OUT.json',
+                        help='write the run summary (same layout as swarm-polar sim --json)')
+    parser.add_argument('--domain-id', type=int, metavar='ID',
+                        help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID, or a run-specific one '
+                             'with --with-world)')
+    parser.add_argument('--timeout', type=float, default=0.0, metavar='S',
+                        help='give up after S seconds of wall time (0: never)')
+    parser.add_argument('--full-nodes', action='store_true',
+                        help='robots with parameter services and rosout (more memory)')
+    parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    return parser
+
+
+class Swarm:
+    """The child processes of one run."""
+
+    def __init__(self, env, params_path, groups, with_world, lean):
+        self.env = env
+        self.children = []   # (label, Popen)
+        ros = ['--ros-args', '--params-file', params_path]
+        if with_world:
+            self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
+        for k, group in enumerate(groups):
+            cmd = ['-m', 'swarm_polar.nodes.robot_group',
+                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []), *ros]
+            self.start(f'robots {group[0]}-{group[-1]}', cmd)
+
+    def start(self, label, args):
+        """Start one child in its own session (Ctrl-C reaches only the spawner)."""
+        proc = subprocess.Popen([sys.executable, *args], env=self.env, start_new_session=True)
+        self.children.append((label, proc))
+
+    def world(self):
+        """The world process, if started here."""
+        return next((p for label, p in self.children if label == 'world'), None)
+
+    def crashed(self):
+        """Labels and exit codes of children that exited with an error."""
+        return [(label, p.returncode) for label, p in self.children
+                if p.poll() is not None and p.returncode not in (0, 130, -2, -15)]
+
+    def stop(self):
+        """SIGINT every child, then SIGTERM, then SIGKILL; wait for all of them."""
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            alive = [p for _, p in self.children if p.poll() is None]
+            if not alive:
+                return
+            for p in alive:
+                try:
+                    p.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + STOP_GRACE
+            while time.monotonic() < deadline and any(p.poll() is None for p in alive):
+                time.sleep(0.05)
+
+
+def run(args):
+    """Run the swarm; returns the exit status."""
+    params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
+                                                                       RobotParams))
+    processes = args.processes or default_processes(params.robots)
+    if processes > params.robots:
+        msg = f'--processes {processes} is more than --robots {params.robots}'
+        raise SwarmPolarError(msg)
+    env = dict(os.environ)
+    if args.domain_id is not None:
+        if not 0 <= args.domain_id <= 101:
+            raise SwarmPolarError(f'--domain-id {args.domain_id}: allowed 0..101')
+        env['ROS_DOMAIN_ID'] = str(args.domain_id)
+    elif 'ROS_DOMAIN_ID' not in env and args.with_world:
+        env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 101))
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if processes > 16:
+        env.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')   # SHM locks fail at scale
+    from swarm_polar.nodes.params import overrides_yaml
+
+    tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
+    params_path = os.path.join(tmp.name, 'params.yaml')
+    with open(params_path, 'w') as stream:
+        stream.write(overrides_yaml(params, world_params, robot_params))
+    groups = split(params.robots, processes)
+    say = (lambda *a: None) if args.quiet else (lambda text: print(text, file=sys.stderr,
+                                                                   flush=True))
+    say(f'spawn_swarm: {params.behaviour}, {params.robots} robots in {len(groups)} '
+        f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
+        f'{", with world" if args.with_world else ""}')
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
+                                           'FASTDDS_BUILTIN_TRANSPORTS') if k in env})
+    from swarm_polar.nodes.monitor import Monitor
+
+    swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes)
+    monitor = Monitor(params, say)
+    status = 1
+    try:
+        status = monitor.watch(swarm, timeout=args.timeout)
+    except KeyboardInterrupt:
+        say('spawn_swarm: interrupted, stopping every process')
+        status = 130
+    finally:
+        swarm.stop()
+        monitor.close()
+        tmp.cleanup()
+    crashed = swarm.crashed()
+    for label, code in crashed:
+        say(f'spawn_swarm: process "{label}" exited with status {code}')
+    if status == 0 and crashed:
+        status = 1
+    if args.json and monitor.finished is not None:
+        write_summary(args.json, params, monitor, crashed)
+        say(f'spawn_swarm: wrote {args.json}')
+    return status
+
+
+def write_summary(path, params, monitor, crashed):
+    """The --json summary, same layout as swarm-polar sim --json (engine 'ros')."""
+    from swarm_polar.sim import results, scenarios
+
+    event = monitor.finished
+    initial = scenarios.initial_postures(params, params.seed)
+    record = results.run_record(params, params.seed, initial, event['final_postures'],
+                                timing=monitor.timing(), failed=event['failed'])
+    record['crashed_processes'] = [label for label, _ in crashed]
+    record['rejected_messages'] = event.get('rejected', 0)
+    doc = results.summarise('ros', params, [record], wall_seconds=event['wall_seconds'])
+    results.write_json(path, doc)
+
+
+def main(argv=None):
+    """Entry point of spawn_swarm."""
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except SwarmPolarError as err:
+        print(f'spawn_swarm: error: {err}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())
+
+
