@@ -61,7 +61,8 @@ def build_parser():
                         help='give up after S seconds of wall time (0: never)')
     parser.add_argument('--full-nodes', action='store_true',
                         help='robots with parameter services and rosout (more memory)')
-    parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    parser.add_argument('--quiet', action='store_true',
+                        help='no progress lines (failures are still reported)')
     return parser
 
 
@@ -113,6 +114,8 @@ def run(args):
     """Run the swarm; returns the exit status."""
     params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
                                                                        RobotParams))
+    if args.with_world:   # the world waits for the spawner's monitor before the first step
+        world_params = world_params.replace(observers=world_params.observers + 1)
     processes = args.processes or default_processes(params.robots)
     if processes > params.robots:
         msg = f'--processes {processes} is more than --robots {params.robots}'
@@ -134,17 +137,20 @@ def run(args):
     with open(params_path, 'w') as stream:
         stream.write(overrides_yaml(params, world_params, robot_params))
     groups = split(params.robots, processes)
-    say = (lambda *a: None) if args.quiet else (lambda text: print(text, file=sys.stderr,
-                                                                   flush=True))
-    say(f'spawn_swarm: {params.behaviour}, {params.robots} robots in {len(groups)} '
-        f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
-        f'{", with world" if args.with_world else ""}')
+
+    def say(text):
+        print(text, file=sys.stderr, flush=True)
+
+    if not args.quiet:
+        say(f'spawn_swarm: {params.behaviour}, {params.robots} robots in {len(groups)} '
+            f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
+            f'{", with world" if args.with_world else ""}')
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
                                            'FASTDDS_BUILTIN_TRANSPORTS') if k in env})
     from swarm_polar.nodes.monitor import Monitor
 
     swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes)
-    monitor = Monitor(params, say)
+    monitor = Monitor(params, say, progress=not args.quiet)
     status = 1
     try:
         status = monitor.watch(swarm, timeout=args.timeout)
@@ -162,7 +168,8 @@ def run(args):
         status = 1
     if args.json and monitor.finished is not None:
         write_summary(args.json, params, monitor, crashed)
-        say(f'spawn_swarm: wrote {args.json}')
+        if not args.quiet:
+            say(f'spawn_swarm: wrote {args.json}')
     return status
 
 
@@ -192,5 +199,3 @@ def main(argv=None):
 
 if __name__ == '__main__':
     sys.exit(main())
-
-

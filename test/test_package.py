@@ -13,7 +13,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 INSTALL = ROOT / 'install' / 'swarm_polar'
-EXECUTABLES = ['swarm-polar']
+EXECUTABLES = ['swarm-polar', 'world', 'robot', 'spawn_swarm']
 
 
 def test_package_xml_is_format_3_with_dependencies():

@@ -210,6 +210,8 @@ class WorldParams(_Validated):
                                     lo=0.0, lo_open=True)
     start_timeout: float = _field(60.0, 'wait at most this long for all robots to connect', 's',
                                   lo=0.0, lo_open=True)
+    observers: int = _field(0, 'swarm/poses subscribers (monitor, recorder) to wait for', '',
+                            lo=0)
 
 
 @dataclasses.dataclass(frozen=True)

@@ -19,7 +19,7 @@ from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar.core.timebase import step_time
 from swarm_polar.nodes import convert
-from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS
+from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
 from swarm_polar.sim import scenarios
 from swarm_polar.sim.trackers import RendezvousTracker
 
@@ -38,14 +38,21 @@ class _State:
 class Monitor:
     """Follow a run from the spawner process."""
 
-    def __init__(self, params, say):
+    def __init__(self, params, say, progress=True):
+        """
+        :param params: SwarmParams of the run
+        :param say: callable(text) for reports (failures, crashes, the end)
+        :param progress: also report progress every few seconds
+        """
         self.params = params
         self.say = say
+        self.show_progress = progress
         rclpy.init(args=[])
         self.node = Node('spawn_swarm_monitor', start_parameter_services=False)
         self.node.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS)
         self.node.create_subscription(ClockMsg, '/clock', self.on_clock, QOS)
-        self.node.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses, QOS)
+        self.node.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses,
+                                      STATE_QOS)
         self.started = None
         self.finished = None
         self.sim_time = 0.0
@@ -53,7 +60,8 @@ class Monitor:
         self.state = _State(params.robots)
         self.tracker = None
         if params.behaviour == 'rendezvous':
-            self.tracker = RendezvousTracker(params, scenarios.landmarks(params, params.seed)[None])
+            landmarks = scenarios.landmarks(params, params.seed)[None]
+            self.tracker = RendezvousTracker(params, landmarks)
 
     def on_event(self, msg):
         """Report started / failed / finished events."""
@@ -61,8 +69,8 @@ class Monitor:
         kind = event.get('event')
         if kind == 'started':
             self.started = time.monotonic()
-            self.say(f"spawn_swarm: all robots connected after "
-                     f"{event['discovery_seconds']:.1f} s; running")
+            self.note(f"spawn_swarm: all robots connected after "
+                      f"{event['discovery_seconds']:.1f} s; running")
         elif kind == 'failed':
             self.state.alive[0, event['index']] = False
             self.say(f"spawn_swarm: {event['robot']} failed at step {event['step']}: "
@@ -104,9 +112,9 @@ class Monitor:
                 while world is not None and world.poll() is None and time.monotonic() - now < 5:
                     time.sleep(0.05)
                 ok = self.finished.get('ok', False)
-                self.say(f"spawn_swarm: run finished after {self.finished['step']} steps "
-                         f"({self.finished['wall_seconds']:.1f} s), "
-                         f"failed robots: {self.finished['failed'] or 'none'}")
+                self.note(f"spawn_swarm: run finished after {self.finished['step']} steps "
+                          f"({self.finished['wall_seconds']:.1f} s), "
+                          f"failed robots: {self.finished['failed'] or 'none'}")
                 return 0 if ok else 1
             if world is not None and world.poll() is not None:
                 self.say(f'spawn_swarm: the world exited (status {world.returncode}) '
@@ -120,17 +128,22 @@ class Monitor:
                 self.progress(now)
         return 1
 
+    def note(self, text):
+        """A line that only shows with progress on."""
+        if self.show_progress:
+            self.say(text)
+
     def progress(self, now):
         """One progress line."""
         if self.started is None:
-            self.say('spawn_swarm: waiting for the robots to connect ...')
+            self.note('spawn_swarm: waiting for the robots to connect ...')
             return
         step = round(self.sim_time / self.params.t_s)
         rate = step / max(now - self.started, 1e-9)
         live = int(self.state.alive.sum())
-        self.say(f'spawn_swarm: step {step}/{self.params.iterations}  '
-                 f't = {self.sim_time:.1f} s  {rate:.0f} steps/s  '
-                 f'live {live}/{self.params.robots}')
+        self.note(f'spawn_swarm: step {step}/{self.params.iterations}  '
+                  f't = {self.sim_time:.1f} s  {rate:.0f} steps/s  '
+                  f'live {live}/{self.params.robots}')
 
     def close(self):
         """Destroy the node and shut rclpy down."""

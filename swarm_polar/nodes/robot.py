@@ -15,7 +15,6 @@ zero velocity once.
 import sys
 import time
 
-import numpy as np
 from geometry_msgs.msg import Twist
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -35,13 +34,14 @@ QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 class RobotNode(Node):
     """A swarm robot running one behaviour on what its own sensors report."""
 
-    def __init__(self, namespace=None, lean=False):
+    def __init__(self, namespace=None, lean=False, **kwargs):
         """
         :param namespace: e.g. '/robot_3' (None: from the command line remapping)
         :param lean: no parameter services and no rosout (halves memory in big swarms)
+        :param kwargs: passed to rclpy's Node (context, parameter_overrides, ...)
         """
         super().__init__('robot', namespace=namespace, start_parameter_services=not lean,
-                         enable_rosout=not lean)
+                         enable_rosout=not lean, **kwargs)
         self.params = node_params.declare(self, SwarmParams)
         self.robot_params = node_params.declare(self, RobotParams)
         self.behaviour = behaviours.get(self.params.behaviour)
@@ -111,6 +111,8 @@ class RobotNode(Node):
 
     def on_timer(self):
         """Retry a pending reply; stop when sensing is stale."""
+        if not self.context.ok():   # timers can still fire while the process shuts down
+            return
         self.flush()
         stale = time.monotonic() - self.last_sensing > self.robot_params.stale_after
         if stale and not self.stopped:

@@ -40,7 +40,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar'):
     :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
     :param args: command line (with --ros-args ...)
     :param until: optional callable() -> bool; spinning stops when it returns True
-    :returns: exit status
+    :returns: exit status: 0, or 2 for bad parameters
     """
     rclpy.init(args=args)
     nodes = []
@@ -58,7 +58,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar'):
         while rclpy.ok() and not (until is not None and until()):
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
-        status = 130
+        pass   # Ctrl-C is how a node is stopped (as in the Jazzy demos): status 0
     finally:
         for node in nodes:
             executor.remove_node(node)

@@ -16,11 +16,14 @@ Stepping (parameter `mode`): `lockstep` advances as soon as every live robot ans
 `realtime` steps on a wall-clock timer (t_s / realtime_factor) with the latest commands. A robot
 that has not answered within `deadline` seconds is marked failed: it is logged, reported on
 swarm/events, stops where it is and is no longer sensed. NaN/inf or malformed commands are
-dropped, counted and reported; the state never becomes NaN.
+dropped (the robot stands still / broadcasts nothing that step), counted and reported; the
+state never becomes NaN.
 
 swarm/poses carries one (N, 3) table x, y, theta per step: the first is the initial state
-(t = 0), the k-th after k steps. swarm/events (std_msgs/String, JSON, transient local) carries
-'started', 'failed', 'rejected' and 'finished' events; the node exits 0 after 'finished'.
+(t = 0), the k-th after k steps; the world waits for `observers` subscribers of it (the
+spawner's monitor, the recorder) before the first step, and never drops a message to them.
+swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected'
+and 'finished' events; the node exits 0 after 'finished'.
 """
 
 import json
@@ -48,6 +51,7 @@ from swarm_polar.sim.engine import world_limits
 from swarm_polar.sim.sensing import SensingModel
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)   # never drop a step
 EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POSE_COLUMNS = ('x', 'y', 'theta')
@@ -90,8 +94,9 @@ class WorldNode(Node):
         self.columns = convert.rab_columns(self.behaviour)
 
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', QOS)
-        self.poses_pub = self.create_publisher(Float64MultiArray, 'swarm/poses', QOS)
-        self.commands_pub = self.create_publisher(Float64MultiArray, 'swarm/commands', QOS)
+        self.poses_pub = self.create_publisher(Float64MultiArray, 'swarm/poses', STATE_QOS)
+        self.commands_pub = self.create_publisher(Float64MultiArray, 'swarm/commands',
+                                                  STATE_QOS)
         self.events_pub = self.create_publisher(String, 'swarm/events', EVENTS_QOS)
         self.rab_pubs, self.imu_pubs, self.cmd_subs, self.payload_subs = [], [], [], []
         for i in range(n):
@@ -149,8 +154,13 @@ class WorldNode(Node):
         """Start once every robot is connected, or at start_timeout with those that are."""
         missing = [i for i in range(self.params.robots) if not self.connected(i)]
         waited = time.monotonic() - self.started_at
-        if missing and waited < self.world_params.start_timeout:
+        observers = self.poses_pub.get_subscription_count()
+        if waited < self.world_params.start_timeout and (
+                missing or observers < self.world_params.observers):
             return
+        if observers < self.world_params.observers:
+            self.get_logger().warning(f'only {observers} of {self.world_params.observers} '
+                                      'observers connected; starting anyway')
         for i in missing:
             self.fail(i, f'not connected within start_timeout = '
                          f'{self.world_params.start_timeout} s')
@@ -179,8 +189,8 @@ class WorldNode(Node):
             return
         v, omega = msg.linear.x, msg.angular.z
         if not (math.isfinite(v) and math.isfinite(omega)):
-            self.reject(i, 'cmd_vel', 'non-finite velocity')
-            return
+            self.reject(i, 'cmd_vel', 'non-finite velocity (robot stands still this step)')
+            v = omega = 0.0
         self.command[i] = (v, omega)
         self.got_cmd[i] = True
         self.last_heard[i] = time.monotonic()
@@ -193,8 +203,9 @@ class WorldNode(Node):
             return
         payload = convert.unvector(msg)
         if len(payload) != self.n_payload or not np.all(np.isfinite(payload)):
-            self.reject(i, 'broadcast', f'expected {self.n_payload} finite values')
-            return
+            self.reject(i, 'broadcast', f'expected {self.n_payload} finite values '
+                        '(nothing is broadcast this step)')
+            payload = np.full(self.n_payload, np.nan)
         self.next_payload[i] = payload
         self.got_payload[i] = True
         if self.world_params.mode == 'lockstep':

@@ -1,0 +1,38 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Helpers for tests that run ROS 2: private domains, running the spawner and the batch CLI."""
+
+import itertools
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+_DOMAINS = itertools.count()
+
+
+def new_domain():
+    # A domain per test, spread by pid so parallel pytest runs rarely collide (1..100).
+    return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 100
+
+
+def spawn(env, *args, timeout=180, json_path=None):
+    """Run scripts/spawn_swarm.py to completion; returns (CompletedProcess, summary or None)."""
+    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), *args]
+    if json_path is not None:
+        cmd += ['--json', str(json_path)]
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+    doc = None
+    if json_path is not None and pathlib.Path(json_path).exists():
+        doc = json.loads(pathlib.Path(json_path).read_text())
+    return r, doc
+
+
+def batch(config, *args, json_path):
+    """Run swarm-polar sim with the same options; returns its summary."""
+    cmd = [sys.executable, '-m', 'swarm_polar', 'sim', '--config', str(config), *args,
+           '--json', str(json_path)]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    return json.loads(pathlib.Path(json_path).read_text())

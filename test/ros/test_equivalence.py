@@ -1,0 +1,42 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The central test: a lockstep ROS swarm run equals the batch engine run."""
+
+import numpy as np
+import pytest
+
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.sim import scenarios
+
+from ros_helpers import batch, ROOT, spawn
+
+CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 1),
+         ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
+         ('flocking_lemniscate.yaml', 3), ('rendezvous.yaml', 1), ('rendezvous.yaml', 3)]
+
+
+@pytest.mark.parametrize('config, processes', CASES)
+def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, processes):
+    path = ROOT / 'config' / config
+    options = ['--robots', '10', '--seed', '3']
+    r, ros = spawn(ros_env, '--params-file', str(path), '--with-world', '--processes',
+                   str(processes), '--quiet', *options, json_path=tmp_path / 'ros.json')
+    assert r.returncode == 0, r.stderr[-3000:]
+    ref = batch(path, *options, json_path=tmp_path / 'batch.json')
+    assert ros['engine'] == 'ros' and ref['engine'] == 'batch'
+    assert ros['parameters'] == ref['parameters']
+    final_ros = np.array(ros['runs'][0]['final_postures'])
+    final_batch = np.array(ref['runs'][0]['final_postures'])
+    assert final_ros.shape == (10, 3)
+    assert np.abs(final_ros[:, :2] - final_batch[:, :2]).max() <= 1e-9
+    dtheta = np.angle(np.exp(1j * (final_ros[:, 2] - final_batch[:, 2])))
+    assert np.abs(dtheta).max() <= 1e-9
+    assert ros['runs'][0]['failed'] == []
+    # The robots really moved (the comparison is not between two idle swarms).
+    params = SwarmParams.from_mapping(ref['parameters'])
+    initial = scenarios.initial_postures(params, params.seed)
+    moved = np.linalg.norm(final_ros[:, :2] - initial[:, :2], axis=1)
+    assert np.median(moved) > 5.0
+    if 'rendezvous' in config:
+        for key in ('rendezvous_time', 'arrival_spread'):
+            assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]

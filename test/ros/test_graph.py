@@ -1,0 +1,80 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The ROS graph: topic names and types, endpoint counts, what each robot subscribes to."""
+
+import subprocess
+import sys
+import time
+
+import rclpy
+from rclpy.context import Context
+from rclpy.node import Node
+from ros_helpers import ROOT
+
+N = 3
+ROBOT_TOPICS_IN = {'rab': 'std_msgs/msg/Float64MultiArray', 'imu': 'sensor_msgs/msg/Imu'}
+ROBOT_TOPICS_OUT = {'cmd_vel': 'geometry_msgs/msg/Twist',
+                    'broadcast': 'std_msgs/msg/Float64MultiArray'}
+SWARM_TOPICS = {'/clock': 'rosgraph_msgs/msg/Clock',
+                '/swarm/poses': 'std_msgs/msg/Float64MultiArray',
+                '/swarm/commands': 'std_msgs/msg/Float64MultiArray',
+                '/swarm/events': 'std_msgs/msg/String'}
+
+
+def _wait(predicate, timeout=30.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def test_topic_names_types_and_counts(ros_env):
+    # A long flocking run (it has a payload, so every topic exists) with full robot nodes.
+    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
+           str(ROOT / 'config' / 'flocking_circle.yaml'), '--robots', str(N), '--with-world',
+           '--processes', '1', '--iterations', '100000', '--quiet', '--full-nodes']
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    ctx = Context()
+    rclpy.init(context=ctx)
+    node = Node('graph_probe', context=ctx)
+    try:
+        expected = dict(SWARM_TOPICS)
+        for i in range(N):
+            for name, kind in {**ROBOT_TOPICS_IN, **ROBOT_TOPICS_OUT}.items():
+                expected[f'/robot_{i}/{name}'] = kind
+
+        def complete():
+            topics = dict(node.get_topic_names_and_types())
+            return all(t in topics for t in expected)
+        assert _wait(complete), sorted(dict(node.get_topic_names_and_types()))
+        topics = dict(node.get_topic_names_and_types())
+        for name, kind in expected.items():
+            assert topics[name] == [kind], name
+        for i in range(N):
+            for name in ROBOT_TOPICS_IN:          # world -> robot i
+                assert node.count_publishers(f'/robot_{i}/{name}') == 1
+                assert node.count_subscribers(f'/robot_{i}/{name}') == 1
+            for name in ROBOT_TOPICS_OUT:         # robot i -> world
+                assert node.count_publishers(f'/robot_{i}/{name}') == 1
+                assert node.count_subscribers(f'/robot_{i}/{name}') == 1
+        assert node.count_publishers('/swarm/poses') == 1
+        assert node.count_subscribers('/swarm/poses') >= 1      # the spawner's monitor
+        # Each robot subscribes to its own rab and imu only (plus ROS's parameter events).
+        for i in range(N):
+            subs = dict(node.get_subscriber_names_and_types_by_node('robot', f'/robot_{i}'))
+            own = {f'/robot_{i}/rab', f'/robot_{i}/imu'}
+            assert own <= set(subs)
+            assert set(subs) - own <= {'/parameter_events', '/clock'}, subs
+            pubs = dict(node.get_publisher_names_and_types_by_node('robot', f'/robot_{i}'))
+            assert {f'/robot_{i}/cmd_vel', f'/robot_{i}/broadcast'} <= set(pubs)
+            assert not {p for p in pubs if p.startswith('/robot_') and
+                        not p.startswith(f'/robot_{i}/')}
+            assert '/swarm/poses' not in subs
+    finally:
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        proc.send_signal(2)
+        proc.wait(timeout=20)

@@ -1,0 +1,187 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Whole runs as processes: failures, Ctrl-C, concurrent swarms, realtime, installed nodes."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import psutil
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from ros_helpers import batch, new_domain, ROOT, spawn
+
+from swarm_polar.core import metrics
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.sim import scenarios
+
+SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
+
+
+class ClockProbe:
+    """Follow /clock of the current domain from the test process."""
+
+    def __init__(self):
+        self.ctx = Context()
+        rclpy.init(context=self.ctx)
+        self.node = Node('clock_probe', context=self.ctx)
+        self.t = 0.0
+        self.node.create_subscription(Clock, '/clock', self.on_clock, 10)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+
+    def on_clock(self, msg):
+        self.t = msg.clock.sec + msg.clock.nanosec * 1e-9
+
+    def wait_for(self, t, timeout=60.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and self.t < t:
+            self.executor.spin_once(timeout_sec=0.1)
+        return self.t >= t
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)
+
+
+def _descendants(proc):
+    return psutil.Process(proc.pid).children(recursive=True)
+
+
+def _gone(procs, timeout=10.0):
+    _, alive = psutil.wait_procs(procs, timeout=timeout)
+    return alive
+
+
+@pytest.mark.parametrize('behaviour', ['rendezvous', 'aggregation'])
+def test_kill_minus_9_of_one_robot_process(tmp_path, ros_env, behaviour):
+    out = tmp_path / 'run.json'
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / f'{behaviour}.yaml'), '--with-world',
+                   '--robots', '10', '--processes', '3', '--seed', '4', '--set', 'deadline=1.0',
+                   '--quiet', '--json', str(out)]
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    probe = ClockProbe()
+    try:
+        assert probe.wait_for(30.0), 'the run did not start'
+        children = _descendants(proc)
+        victim = [c for c in children if '0-3' in ' '.join(c.cmdline())]
+        assert len(victim) == 1
+        victim[0].send_signal(signal.SIGKILL)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        probe.close()
+    assert proc.returncode == 1, err[-2000:]
+    assert 'robots 0-3' in err
+    assert not _gone(children)           # every process the spawner started has exited
+    doc = json.loads(out.read_text())
+    run = doc['runs'][0]
+    assert run['failed'] == [0, 1, 2, 3]
+    assert run['crashed_processes'] == ['robots 0-3']
+    params = SwarmParams.from_mapping(doc['parameters'])
+    final = np.array(run['final_postures'])[4:, :2]
+    initial = scenarios.initial_postures(params, params.seed)[4:, :2]
+    if behaviour == 'rendezvous':
+        point = scenarios.landmarks(params, params.seed)[0]
+        assert np.linalg.norm(final - point, axis=1).max() <= params.zone_radius
+    else:
+        assert metrics.total_distance(final) > 0.5 * metrics.total_distance(initial)
+        assert metrics.cluster_sizes(final, params.t_close)[0] >= 3
+
+
+def test_ctrl_c_stops_every_process_within_seconds(ros_env):
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
+                   '--robots', '6', '--processes', '3', '--iterations', '1000000', '--quiet']
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    probe = ClockProbe()
+    try:
+        assert probe.wait_for(2.0)
+    finally:
+        probe.close()
+    children = _descendants(proc)
+    assert len(children) >= 4               # world + 3 robot processes
+    start = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=15) == 130
+    assert not _gone(children, timeout=5)
+    assert time.monotonic() - start < 12
+
+
+def test_two_swarms_at_once_do_not_see_each_other(tmp_path, ros_env):
+    config = ROOT / 'config' / 'aggregation.yaml'
+    procs = []
+    for k in range(2):
+        env = dict(ros_env, ROS_DOMAIN_ID=str(new_domain()))
+        cmd = SPAWN + ['--params-file', str(config), '--with-world', '--robots', '6',
+                       '--seed', str(k + 1), '--iterations', '600', '--quiet',
+                       '--json', str(tmp_path / f'ros{k}.json')]
+        procs.append(subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True))
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err[-2000:]
+    for k in range(2):
+        ros = json.loads((tmp_path / f'ros{k}.json').read_text())
+        ref = batch(config, '--robots', '6', '--seed', str(k + 1), '--iterations', '600',
+                    json_path=tmp_path / f'batch{k}.json')
+        a = np.array(ros['runs'][0]['final_postures'])
+        b = np.array(ref['runs'][0]['final_postures'])
+        assert np.abs(a[:, :2] - b[:, :2]).max() <= 1e-9
+
+
+def test_realtime_mode_steps_on_the_wall_clock(tmp_path, ros_env):
+    start = time.monotonic()
+    r, doc = spawn(ros_env, '--params-file', str(ROOT / 'config' / 'rendezvous.yaml'),
+                   '--with-world', '--robots', '3', '--iterations', '100', '--quiet',
+                   '--set', 'mode=realtime', '--set', 'realtime_factor=20',
+                   json_path=tmp_path / 'rt.json')
+    assert r.returncode == 0, r.stderr[-2000:]
+    # 100 steps of 0.22 s at 20x real time cannot take less than 1.1 s of wall time.
+    assert doc['wall_seconds'] >= 100 * 0.22 / 20 * 0.95
+    assert time.monotonic() - start >= 1.1
+    params = SwarmParams.from_mapping(doc['parameters'])
+    initial = scenarios.initial_postures(params, params.seed)
+    final = np.array(doc['runs'][0]['final_postures'])
+    assert np.linalg.norm(final[:, :2] - initial[:, :2], axis=1).min() > 1.0
+
+
+def test_installed_nodes_run_the_ros2_run_way(tmp_path, ros_env):
+    """world and robot from install/swarm_polar/lib/swarm_polar, as `ros2 run` starts them."""
+    lib = ROOT / 'install' / 'swarm_polar' / 'lib' / 'swarm_polar'
+    env = dict(ros_env, AMENT_PREFIX_PATH=f"{ROOT / 'install' / 'swarm_polar'}:{sys.prefix}")
+    params = tmp_path / 'params.yaml'
+    params.write_text((ROOT / 'config' / 'aggregation.yaml').read_text()
+                      .replace('robots: 10', 'robots: 2').replace('iterations: 2000',
+                                                                  'iterations: 50'))
+    robots = [subprocess.Popen([str(lib / 'robot'), '--ros-args', '-r', f'__ns:=/robot_{i}',
+                                '--params-file', str(params)], env=env,
+                               stderr=subprocess.DEVNULL) for i in range(2)]
+    try:
+        world = subprocess.run([str(lib / 'world'), '--ros-args', '--params-file', str(params)],
+                               env=env, capture_output=True, text=True, timeout=60)
+    finally:
+        for r in robots:
+            r.send_signal(signal.SIGINT)
+        codes = [r.wait(timeout=10) for r in robots]
+    assert world.returncode == 0, world.stderr[-2000:]
+    assert 'finished: 50 steps' in world.stderr
+    assert codes == [0, 0]
+
+
+def test_bad_options_are_one_line_errors(ros_env):
+    r = subprocess.run(SPAWN + ['--robots', '3', '--processes', '5'], env=ros_env,
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and '--processes 5 is more than --robots 3' in r.stderr
+    r = subprocess.run(SPAWN + ['--set', 'deadline=-1'], env=ros_env, capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 2 and "'deadline'" in r.stderr and 'Traceback' not in r.stderr
+    assert os.environ.get('ROS_DOMAIN_ID') == ros_env['ROS_DOMAIN_ID']

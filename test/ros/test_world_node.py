@@ -1,0 +1,132 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""World and robot nodes in-process: rejected commands, deadlines, stale sensing."""
+
+import json
+import math
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from geometry_msgs.msg import Twist
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray, String
+
+from swarm_polar.nodes import convert
+from swarm_polar.nodes.robot import RobotNode
+from swarm_polar.nodes.world import EVENTS_QOS, QOS, WorldNode
+
+
+@pytest.fixture
+def ctx(ros_env):
+    context = Context()
+    rclpy.init(context=context)
+    yield context
+    rclpy.shutdown(context=context)
+
+
+def _spin(executor, until, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not until():
+        executor.spin_once(timeout_sec=0.02)
+    return until()
+
+
+class FakeRobot(Node):
+    """Answers every step of robot_0 with a scripted command."""
+
+    def __init__(self, ctx, commands):
+        super().__init__('fake', context=ctx)
+        self.commands = list(commands)
+        self.steps = 0
+        self.pub = self.create_publisher(Twist, 'robot_0/cmd_vel', QOS)
+        self.create_subscription(Float64MultiArray, 'robot_0/rab', self.on_rab, QOS)
+        self.create_subscription(Imu, 'robot_0/imu', lambda m: None, QOS)
+        self.events = []
+        self.create_subscription(String, 'swarm/events',
+                                 lambda m: self.events.append(json.loads(m.data)), EVENTS_QOS)
+
+    def on_rab(self, msg):
+        v, w = self.commands[min(self.steps, len(self.commands) - 1)]
+        self.steps += 1
+        if v is None:
+            return          # stay silent: miss the deadline
+        t = Twist()
+        t.linear.x, t.angular.z = v, w
+        self.pub.publish(t)
+
+
+def _world(ctx, **params):
+    values = {'behaviour': 'aggregation', 'robots': 1, 'iterations': 6, 'deadline': 1.0,
+              **params}
+    return WorldNode(context=ctx, parameter_overrides=[Parameter(k, value=v)
+                                                       for k, v in values.items()])
+
+
+def test_world_rejects_non_finite_commands_and_applies_wheel_limits(ctx):
+    fake = FakeRobot(ctx, [(math.nan, 0.0), (math.inf, 1.0), (100.0, 0.0), (0.5, 0.2)])
+    world = _world(ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(world)
+    ex.add_node(fake)
+    # The NaN and inf answers are rejected: the robot stands still those steps, is not failed.
+    assert _spin(ex, lambda: world.state == 'finished', timeout=30)
+    assert world.rejected == 2 and world.alive.all()
+    assert np.all(np.isfinite(world.poses))
+    kinds = [e['event'] for e in fake.events]
+    assert kinds.count('rejected') == 2
+    # 100 m/s is cut to the wheel limit (v_max = 1.025 m/s).
+    assert np.abs(world.applied[:, 0]).max() <= world.params.v_max + 1e-12
+    ex.shutdown()
+    world.destroy_node()
+    fake.destroy_node()
+
+
+def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
+    fake = FakeRobot(ctx, [(0.1, 0.0), (0.1, 0.0), (None, None)])
+    world = _world(ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(world)
+    ex.add_node(fake)
+    assert _spin(ex, lambda: world.state == 'finished', timeout=30)
+    assert not world.alive[0, 0]
+    failed = [e for e in fake.events if e['event'] == 'failed']
+    assert failed and failed[0]['robot'] == 'robot_0' and failed[0]['step'] == 2
+    assert 'deadline' in failed[0]['reason']
+    frozen = world.poses.copy()
+    assert world.step_index == 6 and np.array_equal(frozen, world.poses)
+    ex.shutdown()
+    world.destroy_node()
+    fake.destroy_node()
+
+
+def test_robot_stops_when_sensing_goes_stale(ctx):
+    robot = RobotNode(namespace='/robot_0', context=ctx, parameter_overrides=[
+        Parameter('behaviour', value='aggregation'), Parameter('stale_after', value=0.3)])
+    probe = Node('probe', context=ctx)
+    got = []
+    probe.create_subscription(Twist, '/robot_0/cmd_vel', got.append, QOS)
+    rab = probe.create_publisher(Float64MultiArray, '/robot_0/rab', QOS)
+    imu = probe.create_publisher(Imu, '/robot_0/imu', QOS)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(robot)
+    ex.add_node(probe)
+    assert _spin(ex, lambda: rab.get_subscription_count() and robot.cmd_pub
+                 .get_subscription_count(), timeout=10)
+    rows = np.array([[5.0, 0.5, convert.ROBOT]])   # one neighbour 5 m away, ahead-left
+    rab.publish(convert.table(rows, convert.RAB_COLUMNS))
+    imu.publish(convert.fill_imu(Imu(), 0.0, (0, 0)))
+    assert _spin(ex, lambda: len(got) >= 1, timeout=10)
+    assert got[0].linear.x > 0          # drives towards the centroid
+    start = time.monotonic()
+    assert _spin(ex, lambda: len(got) >= 2, timeout=10)
+    assert time.monotonic() - start >= 0.2
+    assert got[1].linear.x == 0.0 and got[1].angular.z == 0.0
+    ex.shutdown()
+    robot.destroy_node()
+    probe.destroy_node()
