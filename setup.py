@@ -27,6 +27,7 @@ setup(
             'swarm-polar = swarm_polar.cli:main',
             'world = swarm_polar.nodes.world:main',
             'robot = swarm_polar.nodes.robot:main',
+            'metrics = swarm_polar.nodes.metrics:main',
             'spawn_swarm = swarm_polar.spawner:main',
         ],
     },

@@ -29,6 +29,9 @@ def cmd_sim(args):
 
     params = params_from_args(args)
     seeds = list(range(params.seed, params.seed + args.seeds))
+    if args.mcap:
+        from swarm_polar.recording.mcap_io import check_output
+        check_output(args.mcap, args.force)
     bar = progress_bar(f'{params.behaviour} N={params.robots} x{len(seeds)}',
                        params.iterations)
 
@@ -37,7 +40,8 @@ def cmd_sim(args):
         bar.refresh()
 
     try:
-        doc, *_ = run_batch(params, seeds, progress=progress)
+        doc, engine, _, trace = run_batch(params, seeds, progress=progress,
+                                          trace_every=1 if args.mcap else 0)
     finally:
         bar.close()
     print(results.table(doc))
@@ -47,6 +51,64 @@ def cmd_sim(args):
     if args.json:
         results.write_json(args.json, doc)
         print(f'wrote {args.json}')
+    if args.mcap:
+        from swarm_polar.recording.run_layout import write_batch_run
+        _, poses, commands = trace.arrays()
+        write_batch_run(args.mcap, params, (range(len(poses)), poses[:, 0], commands[:, 0]),
+                        engine.failed_at[0], force=args.force)
+        print(f'wrote {args.mcap} (seed {seeds[0]}; replay: swarm-polar replay {args.mcap})')
+    return 0
+
+
+def cmd_replay(args):
+    """Send a recorded run to Rerun."""
+    import os
+
+    from swarm_polar.recording import replay
+    save = args.save
+    if not (save or args.spawn or args.serve_web):
+        save = os.path.splitext(args.run)[0] + '.rrd'
+    bar = progress_bar('reading', 10 ** 9)
+    try:
+        run = replay.replay(args.run, save=save, spawn=args.spawn, serve_web=args.serve_web,
+                            progress=lambda k: bar.update(500))
+    finally:
+        bar.close()
+    if run['truncated']:
+        print(f'swarm-polar: warning: {args.run} is truncated ({run["error"]}); replayed the '
+              f'{len(run["times"])} steps that were readable', file=sys.stderr)
+    if save:
+        print(f'wrote {save} ({len(run["times"])} steps); open it with: rerun {save}   '
+              f'(no display: rerun {save} --serve-web)')
+    elif args.serve_web:
+        print('serving the web viewer; Ctrl-C to stop')
+        try:
+            import time
+            while True:
+                time.sleep(1)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+def cmd_inspect(args):
+    """Print what a recording holds."""
+    from swarm_polar.recording import replay
+    info = replay.inspect(args.run)
+    meta = info['metadata']
+    print(f"{info['path']}: {info['duration']:.2f} s of sim time"
+          f"{' (TRUNCATED: ' + str(info['error']) + ')' if info['truncated'] else ''}")
+    print(f"engine: {meta.get('engine', '?')}, swarm_polar {meta.get('version', '?')}")
+    print('topics:')
+    for topic, count in sorted(info['topics'].items()):
+        print(f'  {topic:<24}{count:>8} messages')
+    params = meta.get('parameters', {})
+    if params:
+        print('parameters: ' + ', '.join(f'{k}={v}' for k, v in params.items()))
+    if info['final_metrics']:
+        print('final metrics:')
+        for name, value in info['final_metrics'].items():
+            print(f'  {name:<26}{value:>14.6g}')
     return 0
 
 
@@ -63,7 +125,23 @@ def build_parser():
     sim.add_argument('--seeds', type=positive_int, default=1, metavar='S',
                      help='number of seeds, batched (seed, seed+1, ...)')
     sim.add_argument('--json', metavar='OUT.json', help='write the full summary as JSON')
+    sim.add_argument('--mcap', metavar='OUT.mcap',
+                     help='record the first seed in the ROS run layout (replayable)')
+    sim.add_argument('--force', action='store_true', help='overwrite an existing --mcap file')
     sim.set_defaults(func=cmd_sim)
+
+    rep = verbs.add_parser('replay', help='send a recorded run to Rerun',
+                           description='Replay RUN.mcap in Rerun (default: write RUN.rrd).')
+    rep.add_argument('run', metavar='RUN.mcap')
+    how = rep.add_mutually_exclusive_group()
+    how.add_argument('--save', metavar='OUT.rrd', help='write a Rerun file')
+    how.add_argument('--spawn', action='store_true', help='open the native viewer')
+    how.add_argument('--serve-web', action='store_true', help='serve the web viewer')
+    rep.set_defaults(func=cmd_replay)
+
+    ins = verbs.add_parser('inspect', help='topics, counts, parameters, final metrics')
+    ins.add_argument('run', metavar='RUN.mcap')
+    ins.set_defaults(func=cmd_inspect)
     return parser
 
 

@@ -52,6 +52,12 @@ def build_parser():
                         help='robot processes (default: one per core; P = N: one per robot)')
     parser.add_argument('--with-world', action='store_true',
                         help='also start the world node (the one-command run)')
+    parser.add_argument('--record', metavar='RUN.mcap',
+                        help='record the run to MCAP with the metrics node (needs --with-world)')
+    parser.add_argument('--force', action='store_true', help='overwrite an existing --record file')
+    parser.add_argument('--topics', nargs='+', default=[], metavar='TOPIC',
+                        help='with --record: also record these topics (globs, e.g. '
+                             "'/robot_*/cmd_vel'); every robot's topics cost N messages a step")
     parser.add_argument('--json', metavar='OUT.json',
                         help='write the run summary (same layout as swarm-polar sim --json)')
     parser.add_argument('--domain-id', type=int, metavar='ID',
@@ -69,10 +75,12 @@ def build_parser():
 class Swarm:
     """The child processes of one run."""
 
-    def __init__(self, env, params_path, groups, with_world, lean):
+    def __init__(self, env, params_path, groups, with_world, lean, record=None):
         self.env = env
         self.children = []   # (label, Popen)
         ros = ['--ros-args', '--params-file', params_path]
+        if record is not None:
+            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *ros])
         if with_world:
             self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
         for k, group in enumerate(groups):
@@ -85,9 +93,13 @@ class Swarm:
         proc = subprocess.Popen([sys.executable, *args], env=self.env, start_new_session=True)
         self.children.append((label, proc))
 
+    def child(self, label):
+        """The child process with this label, or None."""
+        return next((p for name, p in self.children if name == label), None)
+
     def world(self):
         """The world process, if started here."""
-        return next((p for label, p in self.children if label == 'world'), None)
+        return self.child('world')
 
     def crashed(self):
         """Labels and exit codes of children that exited with an error."""
@@ -114,8 +126,18 @@ def run(args):
     """Run the swarm; returns the exit status."""
     params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
                                                                        RobotParams))
-    if args.with_world:   # the world waits for the spawner's monitor before the first step
-        world_params = world_params.replace(observers=world_params.observers + 1)
+    record = None
+    if args.record:
+        if not args.with_world:
+            raise SwarmPolarError('--record needs --with-world (the spawner starts the '
+                                  'metrics node next to the world it starts)')
+        from swarm_polar.recording.mcap_io import check_output
+        record = ['--output', check_output(args.record, args.force)]
+        record += ['--force'] if args.force else []
+        record += ['--topics', *args.topics] if args.topics else []
+    if args.with_world:   # the world waits for the monitor (and recorder) before step 0
+        world_params = world_params.replace(
+            observers=world_params.observers + 1 + (record is not None))
     processes = args.processes or default_processes(params.robots)
     if processes > params.robots:
         msg = f'--processes {processes} is more than --robots {params.robots}'
@@ -149,11 +171,18 @@ def run(args):
                                            'FASTDDS_BUILTIN_TRANSPORTS') if k in env})
     from swarm_polar.nodes.monitor import Monitor
 
-    swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes)
+    swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes,
+                  record=record)
     monitor = Monitor(params, say, progress=not args.quiet)
     status = 1
     try:
         status = monitor.watch(swarm, timeout=args.timeout)
+        recorder = swarm.child('metrics')
+        if recorder is not None:      # let the metrics node finish the file by itself
+            try:
+                recorder.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                say('spawn_swarm: the metrics node did not finish within 30 s')
     except KeyboardInterrupt:
         say('spawn_swarm: interrupted, stopping every process')
         status = 130
@@ -170,6 +199,8 @@ def run(args):
         write_summary(args.json, params, monitor, crashed)
         if not args.quiet:
             say(f'spawn_swarm: wrote {args.json}')
+    if record is not None and not args.quiet:
+        say(f'spawn_swarm: recorded {args.record} (replay: swarm-polar replay {args.record})')
     return status
 
 

@@ -14,6 +14,7 @@ import time
 import numpy as np
 import rclpy
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
@@ -47,7 +48,8 @@ class Monitor:
         self.params = params
         self.say = say
         self.show_progress = progress
-        rclpy.init(args=[])
+        # The spawner handles Ctrl-C itself (stopping its children), not rclpy.
+        rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node('spawn_swarm_monitor', start_parameter_services=False)
         self.node.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS)
         self.node.create_subscription(ClockMsg, '/clock', self.on_clock, QOS)

@@ -16,7 +16,6 @@ import sys
 import time
 
 from geometry_msgs.msg import Twist
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
@@ -59,9 +58,7 @@ class RobotNode(Node):
         self.broadcast_pub = None
         if self.behaviour.PAYLOAD:
             self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(min(0.02, self.robot_params.stale_after / 4), self.on_timer,
-                          clock=steady)
+        self.create_timer(min(0.02, self.robot_params.stale_after / 4), self.on_timer)
 
     def on_rab(self, msg):
         """Store this step's RAB readings."""

@@ -34,8 +34,9 @@ def run_nodes(build, args=None, until=None, label='swarm_polar'):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
 
-    rclpy's own SIGINT/SIGTERM handlers shut the context down; spinning in short spin_once
-    slices (the EventsExecutor's spin() stays in C++ and never hands back control) notices it.
+    rclpy's own SIGINT/SIGTERM handlers shut the context down; spinning in spin_once slices
+    notices it. (With rclpy 7.1.6, the EventsExecutor's spin() and spin_until_future_complete()
+    delivered no subscription callbacks from other processes here, nor let signals through.)
 
     :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
     :param args: command line (with --ros-args ...)

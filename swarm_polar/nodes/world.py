@@ -33,7 +33,6 @@ import time
 
 import numpy as np
 from geometry_msgs.msg import Twist
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -110,8 +109,7 @@ class WorldNode(Node):
                     Float64MultiArray, f'{name}/broadcast',
                     lambda msg, i=i: self.on_payload(i, msg), QOS))
         self.imu_msgs = [Imu() for _ in range(n)]
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.timer = self.create_timer(0.02, self.on_timer, clock=steady)
+        self.timer = self.create_timer(0.02, self.on_timer)
         self.realtime_timer = None
         self.get_logger().info(
             f'{p.behaviour} with {n} robots, seed {p.seed}, {p.iterations} iterations, '
@@ -177,10 +175,9 @@ class WorldNode(Node):
         if self.world_params.mode == 'lockstep':
             self.publish_sensing()
         else:
-            steady = Clock(clock_type=ClockType.STEADY_TIME)
             period = self.params.t_s / self.world_params.realtime_factor
             self.publish_sensing()
-            self.realtime_timer = self.create_timer(period, self.on_realtime_tick, clock=steady)
+            self.realtime_timer = self.create_timer(period, self.on_realtime_tick)
 
     # -- replies ----------------------------------------------------------------------------
     def on_cmd(self, i, msg):

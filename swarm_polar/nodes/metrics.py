@@ -1,0 +1,151 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The metrics node: records a run to MCAP and publishes per-step metrics.
+
+    ros2 run swarm_polar metrics --output run.mcap [--force] [--topics T ...] \
+        --ros-args --params-file F
+
+Subscribes to the swarm-level topics as serialized messages and writes them unchanged (CDR)
+into an MCAP file in rosbag2's layout (recording/mcap_io.py), with the run's parameters as
+metadata. From every swarm/poses message it computes the core metrics, publishes them on
+swarm/metrics (a labelled Float64MultiArray) and records them, and records a tf2_msgs/TFMessage
+(world -> robot_<i>) that Rerun's MCAP loader draws. --topics adds other topics (glob patterns
+such as '/robot_*/cmd_vel'), recorded as they appear, stamped with the latest sim time.
+The file is finished (summary, indexes) when the run ends and on SIGINT/SIGTERM.
+"""
+
+import argparse
+import fnmatch
+import importlib
+import json
+import sys
+
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message
+from rclpy.utilities import remove_ros_args
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64MultiArray, String
+
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.core.timebase import step_stamp
+from swarm_polar.nodes import convert
+from swarm_polar.nodes import params as node_params
+from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
+from swarm_polar.recording import mcap_io
+from swarm_polar.recording.run_layout import StepRecorder
+
+
+def _ns(stamp):
+    return stamp[0] * 1_000_000_000 + stamp[1]
+
+
+def message_class(type_name):
+    """Python class of 'pkg/msg/Type'."""
+    pkg, _, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{pkg}.msg'), name)
+
+
+class MetricsNode(Node):
+    """Record the run and publish its metrics."""
+
+    def __init__(self, output, force=False, topics=(), **kwargs):
+        super().__init__('metrics', **kwargs)
+        self.params = node_params.declare(self, SwarmParams)
+        self.writer = mcap_io.RunWriter(output, force=force)
+        self.recorder = StepRecorder(self.writer, self.params, 'ros')
+        self.alive = [True] * self.params.robots
+        self.poses_seen = 0
+        self.commands_seen = 0
+        self.sim_ns = 0
+        self.finished = False
+        self.metrics_pub = self.create_publisher(Float64MultiArray, 'swarm/metrics', STATE_QOS)
+        self.create_subscription(ClockMsg, '/clock', self.on_clock, QOS, raw=True)
+        self.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses, STATE_QOS,
+                                 raw=True)
+        self.create_subscription(Float64MultiArray, 'swarm/commands', self.on_commands,
+                                 STATE_QOS, raw=True)
+        self.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS, raw=True)
+        self.patterns = list(topics)
+        self.extra = {}
+        if self.patterns:
+            self.create_timer(0.5, self.discover)
+
+    def on_clock(self, data):
+        """Record /clock (log time = the clock it carries)."""
+        msg = deserialize_message(data, ClockMsg)
+        self.sim_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        self.writer.write_cdr(mcap_io.CLOCK, mcap_io.TYPES[mcap_io.CLOCK], data, self.sim_ns)
+
+    def on_poses(self, data):
+        """Record ground truth, compute and publish the step's metrics, record TF."""
+        step = self.poses_seen
+        self.poses_seen += 1
+        ns = _ns(step_stamp(step, self.params.t_s))
+        self.writer.write_cdr(mcap_io.POSES, mcap_io.TYPES[mcap_io.POSES], data, ns)
+        poses = convert.untable(deserialize_message(data, Float64MultiArray), POSE_COLUMNS)
+        self.recorder.write_step(step, poses, self.alive)
+        self.metrics_pub.publish(convert.table(self.recorder.last[None],
+                                               self.recorder.columns, 'metrics'))
+
+    def on_commands(self, data):
+        """Record the commands the world applied (the k-th ends step k)."""
+        self.commands_seen += 1
+        ns = _ns(step_stamp(self.commands_seen, self.params.t_s))
+        self.writer.write_cdr(mcap_io.COMMANDS, mcap_io.TYPES[mcap_io.COMMANDS], data, ns)
+
+    def on_event(self, data):
+        """Record an event; a failure updates the live set, 'finished' ends the recording."""
+        event = json.loads(deserialize_message(data, String).data)
+        ns = _ns(step_stamp(event.get('step', 0), self.params.t_s))
+        self.writer.write_cdr(mcap_io.EVENTS, mcap_io.TYPES[mcap_io.EVENTS], data, ns)
+        if event.get('event') == 'failed':
+            self.alive[event['index']] = False
+        elif event.get('event') == 'finished':
+            self.finished = True
+
+    def discover(self):
+        """Subscribe to requested extra topics as they appear."""
+        for name, types in self.get_topic_names_and_types():
+            if name in self.extra or not any(fnmatch.fnmatch(name, p) for p in self.patterns):
+                continue
+            type_name = types[0]
+            self.extra[name] = self.create_subscription(
+                message_class(type_name), name,
+                lambda data, n=name, t=type_name: self.writer.write_cdr(n, t, data,
+                                                                        self.sim_ns),
+                QOS, raw=True)
+
+    def done(self):
+        """True once the run finished and every step's poses were recorded."""
+        return self.finished and self.poses_seen > self.params.iterations - 1
+
+    def destroy_node(self):
+        """Finish the file, then destroy the node."""
+        self.writer.close()
+        super().destroy_node()
+
+
+def main(argv=None):
+    """`metrics` executable."""
+    argv = sys.argv if argv is None else argv
+    parser = argparse.ArgumentParser(prog='metrics', description=__doc__.splitlines()[1])
+    parser.add_argument('--output', '-o', required=True, metavar='RUN.mcap')
+    parser.add_argument('--force', action='store_true', help='overwrite an existing file')
+    parser.add_argument('--topics', nargs='*', default=[], metavar='TOPIC',
+                        help='more topics to record (glob patterns allowed)')
+    args = parser.parse_args(remove_ros_args(argv)[1:])
+    die_with_parent()
+    nodes = []
+
+    def build():
+        nodes.append(MetricsNode(args.output, force=args.force, topics=args.topics))
+        return nodes
+
+    return run_nodes(build, args=argv, label='metrics',
+                     until=lambda: bool(nodes) and nodes[0].done())
+
+
+if __name__ == '__main__':
+    sys.exit(main())

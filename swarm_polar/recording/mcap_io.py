@@ -1,0 +1,228 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+MCAP files in rosbag2's layout: profile 'ros2', schemas 'ros2msg', messages 'cdr'.
+
+`RunWriter` writes CDR payloads unchanged (what a subscription with raw=True receives) or
+encodes plain dicts from the message definition (mcap-ros2-support's dynamic encoder, no ROS
+needed), so the ROS metrics node and the batch engine write the same file. Chunks are closed at
+least every `flush_every` seconds of wall time and the file is flushed to the OS, so after a
+SIGKILL the file is readable up to the last chunk.
+
+Topics of a run (swarm_polar's "run layout"):
+  /clock            rosgraph_msgs/msg/Clock          one per step
+  /swarm/poses      std_msgs/msg/Float64MultiArray   (N, 3) x, y, theta per step
+  /swarm/commands   std_msgs/msg/Float64MultiArray   (N, 2) v, omega applied per step
+  /swarm/metrics    std_msgs/msg/Float64MultiArray   (1, K) labelled metrics per step
+  /swarm/events     std_msgs/msg/String              JSON events
+  /tf               tf2_msgs/msg/TFMessage           world -> robot_<i> per step (Rerun draws it)
+Metadata record 'swarm_polar': parameters, engine, version (values JSON-encoded).
+"""
+
+import json
+import os
+import time
+from struct import error as struct_error
+
+from mcap.exceptions import McapError
+from mcap.reader import make_reader, NonSeekingReader
+from mcap.records import Metadata
+from mcap.stream_reader import StreamReader
+from mcap.writer import CompressionType, Writer
+from mcap_ros2._dynamic import serialize_dynamic
+from mcap_ros2.decoder import DecoderFactory
+
+from swarm_polar import __version__
+from swarm_polar.core.errors import InputError, SwarmPolarError
+from swarm_polar.recording.schemas import schema_text
+
+CLOCK, POSES, COMMANDS, METRICS, EVENTS, TF = ('/clock', '/swarm/poses', '/swarm/commands',
+                                               '/swarm/metrics', '/swarm/events', '/tf')
+TYPES = {CLOCK: 'rosgraph_msgs/msg/Clock', POSES: 'std_msgs/msg/Float64MultiArray',
+         COMMANDS: 'std_msgs/msg/Float64MultiArray', METRICS: 'std_msgs/msg/Float64MultiArray',
+         EVENTS: 'std_msgs/msg/String', TF: 'tf2_msgs/msg/TFMessage'}
+RELIABLE_QOS = ('- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n'
+                '  deadline:\n    sec: 9223372036\n    nsec: 854775807\n'
+                '  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n'
+                '  liveliness: 1\n  liveliness_lease_duration:\n    sec: 9223372036\n'
+                '    nsec: 854775807\n  avoid_ros_namespace_conventions: false\n')
+
+
+class RecordingError(SwarmPolarError):
+    """A recording cannot be written or read."""
+
+
+def check_output(path, force=False):
+    """Refuse an existing file (unless force) or an unwritable place, before any run starts."""
+    path = os.path.abspath(path)
+    if os.path.isdir(path):
+        raise RecordingError(f'{path} is a directory')
+    if os.path.exists(path) and not force:
+        raise RecordingError(f'{path} exists (use --force to overwrite it)')
+    parent = os.path.dirname(path)
+    if not os.path.isdir(parent):
+        raise RecordingError(f'cannot write {path}: directory {parent} does not exist')
+    if not os.access(parent, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
+        raise RecordingError(f'cannot write {path}: permission denied')
+    return path
+
+
+class RunWriter:
+    """Write one run into an MCAP file."""
+
+    def __init__(self, path, force=False, flush_every=0.5, chunk_size=256 * 1024):
+        self.path = check_output(path, force)
+        self.stream = open(self.path, 'wb')
+        self.writer = Writer(self.stream, chunk_size=chunk_size,
+                             compression=CompressionType.ZSTD)
+        self.writer.start(profile='ros2', library=f'swarm_polar {__version__}')
+        self.schemas, self.channels, self.encoders = {}, {}, {}
+        self.counts = {}
+        self.flush_every = flush_every
+        self.last_flush = time.monotonic()
+        self.closed = False
+
+    def channel(self, topic, type_name, qos=RELIABLE_QOS):
+        """Channel id of a topic (registered with its schema on first use)."""
+        if topic not in self.channels:
+            if type_name not in self.schemas:
+                text = schema_text(type_name)
+                self.schemas[type_name] = self.writer.register_schema(
+                    name=type_name, encoding='ros2msg', data=text.encode())
+            self.channels[topic] = self.writer.register_channel(
+                topic=topic, message_encoding='cdr', schema_id=self.schemas[type_name],
+                metadata={'offered_qos_profiles': qos})
+        return self.channels[topic]
+
+    def write_cdr(self, topic, type_name, data, log_time_ns, publish_time_ns=None):
+        """Write a serialized (CDR) message unchanged."""
+        channel = self.channel(topic, type_name)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
+        self.writer.add_message(channel_id=channel, log_time=int(log_time_ns), data=bytes(data),
+                                publish_time=int(publish_time_ns if publish_time_ns is not None
+                                                 else log_time_ns),
+                                sequence=self.counts[topic])
+        self.maybe_flush()
+
+    def encode(self, type_name, message):
+        """CDR bytes of a message given as a dict, from its definition (no ROS needed)."""
+        if type_name not in self.encoders:
+            self.encoders[type_name] = serialize_dynamic(type_name, schema_text(type_name))
+        return self.encoders[type_name][type_name](message)
+
+    def write_dict(self, topic, message, log_time_ns):
+        """Encode and write a message given as a dict."""
+        type_name = TYPES[topic]
+        self.write_cdr(topic, type_name, self.encode(type_name, message), log_time_ns)
+
+    def metadata(self, name, values):
+        """Add a metadata record (values are JSON-encoded)."""
+        self.writer.add_metadata(name, {k: json.dumps(v) for k, v in values.items()})
+
+    def maybe_flush(self):
+        """Close the chunk and flush to the OS at least every flush_every seconds."""
+        now = time.monotonic()
+        if now - self.last_flush >= self.flush_every:
+            self.flush()
+            self.last_flush = now
+
+    def flush(self):
+        """Close the current chunk and hand the bytes to the OS."""
+        self.writer.flush()
+        self.stream.flush()
+
+    def close(self):
+        """Write the summary (statistics, indexes) and close the file."""
+        if not self.closed:
+            self.closed = True
+            self.writer.finish()
+            self.stream.close()
+
+
+def table_message(values, columns, rows_label='robots'):
+    """Float64MultiArray as a dict, for the dynamic encoder."""
+    m, c = values.shape
+    return {'layout': {'dim': [{'label': rows_label, 'size': m, 'stride': m * c},
+                               {'label': ','.join(columns), 'size': c, 'stride': c}],
+                       'data_offset': 0},
+            'data': values.ravel().tolist()}
+
+
+def stamp(ns):
+    """builtin_interfaces/Time dict of a time in nanoseconds."""
+    return {'sec': int(ns // 1_000_000_000), 'nanosec': int(ns % 1_000_000_000)}
+
+
+def tf_message(poses, ns, names):
+    """tf2_msgs/TFMessage dict: one world -> robot transform per robot (for Rerun's loader)."""
+    import numpy as np
+    half = 0.5 * poses[:, 2]
+    z, w = np.sin(half), np.cos(half)
+    transforms = []
+    for k, name in enumerate(names):
+        transforms.append({
+            'header': {'stamp': stamp(ns), 'frame_id': 'world'},
+            'child_frame_id': name,
+            'transform': {'translation': {'x': float(poses[k, 0]), 'y': float(poses[k, 1]),
+                                          'z': 0.0},
+                          'rotation': {'x': 0.0, 'y': 0.0, 'z': float(z[k]),
+                                       'w': float(w[k])}}})
+    return {'transforms': transforms}
+
+
+class RunReader:
+    """Read a recorded run; a truncated file (e.g. after SIGKILL) reads up to its last chunk."""
+
+    def __init__(self, path):
+        self.path = path
+        self.truncated = False
+        self.error = None
+        if not os.path.isfile(path):
+            raise InputError(f'cannot read {path}: no such file')
+
+    def messages(self, topics=None):
+        """Yield (topic, log_time_ns, decoded message) in file order."""
+        count = 0
+        with open(self.path, 'rb') as stream:
+            try:
+                reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+                reader.get_summary()
+            except (McapError, EOFError, ValueError, struct_error):
+                # No footer or summary (the writer was killed): read records in order.
+                stream.seek(0)
+                reader = NonSeekingReader(stream, decoder_factories=[DecoderFactory()])
+                self.truncated = True
+            try:
+                for _, channel, message, decoded in reader.iter_decoded_messages(
+                        topics=topics, log_time_order=False):
+                    count += 1
+                    yield channel.topic, message.log_time, decoded
+            except (McapError, EOFError, ValueError, struct_error) as err:
+                if count == 0:
+                    raise RecordingError(f'{self.path}: not a readable MCAP file ({err})') \
+                        from err
+                self.truncated, self.error = True, str(err) or type(err).__name__
+            if self.truncated and self.error is None:
+                self.error = 'no summary (the recording was not finished)'
+
+    def metadata(self):
+        """The 'swarm_polar' metadata record (decoded), or {} if absent or unreadable."""
+        try:
+            with open(self.path, 'rb') as stream:
+                try:
+                    records = list(make_reader(stream).iter_metadata())
+                except (McapError, EOFError, ValueError, struct_error):
+                    stream.seek(0)      # no summary: scan the records in order
+                    records = []
+                    try:
+                        for record in StreamReader(stream).records:
+                            if isinstance(record, Metadata):
+                                records.append(record)
+                    except (McapError, EOFError, ValueError, struct_error):
+                        pass
+        except OSError:
+            return {}
+        for record in records:
+            if record.name == 'swarm_polar':
+                return {k: json.loads(v) for k, v in record.metadata.items()}
+        return {}

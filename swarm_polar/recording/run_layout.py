@@ -1,0 +1,97 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The per-step content both engines record: metrics and TF from ground truth, metadata.
+
+`StepRecorder` turns ground-truth poses into the derived topics (/swarm/metrics, /tf) and writes
+them with the run's parameters; the ROS metrics node adds the world's own messages unchanged,
+the batch engine encodes the same messages from its arrays.
+"""
+
+import json
+
+import numpy as np
+
+from swarm_polar import __version__
+from swarm_polar.core import metrics
+from swarm_polar.core.timebase import step_stamp, step_time
+from swarm_polar.recording import mcap_io
+from swarm_polar.sim import scenarios
+
+
+def stamp_ns(step, t_s):
+    """Nanoseconds of step `step`."""
+    sec, nsec = step_stamp(step, t_s)
+    return sec * 1_000_000_000 + nsec
+
+
+class StepRecorder:
+    """Derived per-step topics of a run, written through a RunWriter."""
+
+    def __init__(self, writer, params, engine):
+        self.writer = writer
+        self.params = params
+        self.columns = metrics.step_columns(params.behaviour)
+        self.names = [f'robot_{i}' for i in range(params.robots)]
+        lms = scenarios.landmarks(params, params.seed)
+        self.landmark = lms[0] if len(lms) else None
+        self.ranks = None
+        self.last = None
+        writer.metadata('swarm_polar', {'engine': engine, 'version': __version__,
+                                        'parameters': params.as_dict(),
+                                        'landmarks': lms.tolist()})
+
+    def metrics_row(self, step, poses, alive):
+        """The metrics of one step (also kept as .last)."""
+        p = self.params
+        desired = None
+        if p.behaviour == 'flocking':
+            if self.ranks is None:     # ranked on the first poses, as the robots do
+                self.ranks = metrics.ranks_by_distance(poses[:, :2], self.landmark)
+            desired = scenarios.desired_point(p, step_time(step, p.t_s))
+        self.last = metrics.step_metrics(p, stamp_ns(step, p.t_s) * 1e-9, poses[:, :2], alive,
+                                         self.landmark, self.ranks, desired)
+        return self.last
+
+    def write_step(self, step, poses, alive):
+        """Write /swarm/metrics and /tf for the poses after `step` steps."""
+        ns = stamp_ns(step, self.params.t_s)
+        row = self.metrics_row(step, poses, alive)
+        self.writer.write_dict(mcap_io.METRICS, mcap_io.table_message(
+            row[None], self.columns, 'metrics'), ns)
+        self.writer.write_dict(mcap_io.TF, mcap_io.tf_message(poses, ns, self.names), ns)
+
+
+def write_batch_run(path, params, times_poses_commands, failed_at, force=False):
+    """
+    Record one batch-engine swarm in the run layout.
+
+    :param times_poses_commands: (steps (T,), poses (T, N, 3), commands (T, N, 2)) every step
+    :param failed_at: (N,) step each robot failed at, -1 for never
+    """
+    steps, poses, commands = times_poses_commands
+    writer = mcap_io.RunWriter(path, force=force)
+    try:
+        rec = StepRecorder(writer, params, 'batch')
+        alive = np.ones(params.robots, dtype=bool)
+        for k, step in enumerate(steps):
+            ns = stamp_ns(step, params.t_s)
+            for i in np.flatnonzero(failed_at == step):
+                alive[i] = False
+                writer.write_dict(mcap_io.EVENTS, {'data': json.dumps({
+                    'event': 'failed', 'robot': rec.names[i], 'index': int(i),
+                    'step': int(step), 'reason': 'failed by the experiment'})}, ns)
+            writer.write_dict(mcap_io.CLOCK, {'clock': mcap_io.stamp(ns)}, ns)
+            writer.write_dict(mcap_io.POSES, mcap_io.table_message(poses[k], ('x', 'y', 'theta')),
+                              ns)
+            if k > 0:
+                writer.write_dict(mcap_io.COMMANDS, mcap_io.table_message(
+                    commands[k], ('v', 'omega')), ns)
+            rec.write_step(step, poses[k], alive)
+        writer.write_dict(mcap_io.EVENTS, {'data': json.dumps({
+            'event': 'finished', 'ok': True, 'step': int(steps[-1]),
+            'failed': [int(i) for i in np.flatnonzero(failed_at >= 0)],
+            'final_postures': poses[-1].tolist()})}, stamp_ns(steps[-1], params.t_s))
+    finally:
+        writer.close()
+    return writer.counts
