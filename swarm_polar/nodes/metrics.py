@@ -20,6 +20,7 @@ import fnmatch
 import importlib
 import json
 import sys
+import time
 
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -61,16 +62,26 @@ class MetricsNode(Node):
         self.sim_ns = 0
         self.finished = False
         self.metrics_pub = self.create_publisher(Float64MultiArray, 'swarm/metrics', STATE_QOS)
-        self.create_subscription(ClockMsg, '/clock', self.on_clock, QOS, raw=True)
-        self.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses, STATE_QOS,
-                                 raw=True)
+        self.create_subscription(ClockMsg, '/clock', self.on_clock, STATE_QOS, raw=True)
         self.create_subscription(Float64MultiArray, 'swarm/commands', self.on_commands,
                                  STATE_QOS, raw=True)
         self.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS, raw=True)
         self.patterns = list(topics)
         self.extra = {}
+        self.observing = False
+        self.started = self.last_new = time.monotonic()
         if self.patterns:
-            self.create_timer(0.5, self.discover)
+            # The world waits for swarm/poses subscribers: subscribe once the extra topics
+            # are found, so they are recorded from the first step too.
+            self.discovery_timer = self.create_timer(0.2, self.discover)
+        else:
+            self.observe()
+
+    def observe(self):
+        """Subscribe to swarm/poses (the world counts this node as an observer from now)."""
+        self.observing = True
+        self.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses, STATE_QOS,
+                                 raw=True)
 
     def on_clock(self, data):
         """Record /clock (log time = the clock it carries)."""
@@ -106,7 +117,8 @@ class MetricsNode(Node):
             self.finished = True
 
     def discover(self):
-        """Subscribe to requested extra topics as they appear."""
+        """Subscribe to requested extra topics as they appear; then start observing."""
+        now = time.monotonic()
         for name, types in self.get_topic_names_and_types():
             if name in self.extra or not any(fnmatch.fnmatch(name, p) for p in self.patterns):
                 continue
@@ -116,6 +128,11 @@ class MetricsNode(Node):
                 lambda data, n=name, t=type_name: self.writer.write_cdr(n, t, data,
                                                                         self.sim_ns),
                 QOS, raw=True)
+            self.last_new = now
+        if not self.observing:
+            every = all(any(fnmatch.fnmatch(n, p) for n in self.extra) for p in self.patterns)
+            if (every and now - self.last_new > 1.0) or now - self.started > 10.0:
+                self.observe()
 
     def done(self):
         """True once the run finished and every step's poses were recorded."""

@@ -27,7 +27,7 @@ from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 
-QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
 
 
 class RobotNode(Node):

@@ -49,7 +49,7 @@ from swarm_polar.sim import scenarios
 from swarm_polar.sim.engine import world_limits
 from swarm_polar.sim.sensing import SensingModel
 
-QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
 STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)   # never drop a step
 EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -92,7 +92,7 @@ class WorldNode(Node):
         self.run_started = None
         self.columns = convert.rab_columns(self.behaviour)
 
-        self.clock_pub = self.create_publisher(ClockMsg, '/clock', QOS)
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS)
         self.poses_pub = self.create_publisher(Float64MultiArray, 'swarm/poses', STATE_QOS)
         self.commands_pub = self.create_publisher(Float64MultiArray, 'swarm/commands',
                                                   STATE_QOS)

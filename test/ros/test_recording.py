@@ -1,0 +1,241 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Recording to MCAP and replay: round trips through independent readers and Rerun."""
+
+import collections
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import psutil
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.reader import read_ros2_messages
+from ros_helpers import ROOT, spawn
+from test_processes import ClockProbe
+
+from swarm_polar.core import metrics
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.recording import mcap_io, replay
+from swarm_polar.recording.schemas import schema_text
+from swarm_polar.sim import scenarios
+
+STEPS = 300
+SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    """One recorded ROS run (rendezvous, N = 8) with robot_0's topics added."""
+    from ros_helpers import new_domain
+    import os
+    tmp = tmp_path_factory.mktemp('rec')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(new_domain()),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    path = tmp / 'run.mcap'
+    r, doc = spawn(env, '--params-file', str(ROOT / 'config' / 'rendezvous.yaml'),
+                   '--with-world', '--robots', '8', '--iterations', str(STEPS), '--quiet',
+                   '--record', str(path), '--topics', '/robot_0/*', json_path=tmp / 'run.json')
+    assert r.returncode == 0, r.stderr[-3000:]
+    return path, doc, tmp
+
+
+def test_independent_reader_gets_every_message(recorded):
+    path, doc, _ = recorded
+    counts = collections.Counter()
+    last = {}
+    for m in read_ros2_messages(str(path)):
+        counts[m.channel.topic] += 1
+        last[m.channel.topic] = m.ros_msg
+    for topic in ('/clock', '/swarm/poses', '/swarm/metrics', '/tf'):
+        assert counts[topic] == STEPS + 1, topic
+    assert counts['/swarm/commands'] == STEPS
+    assert counts['/robot_0/cmd_vel'] == STEPS and counts['/robot_0/rab'] == STEPS
+    assert counts['/robot_0/imu'] == STEPS
+    assert json.loads(last['/swarm/events'].data)['event'] == 'finished'
+    assert len(last['/tf'].transforms) == 8
+    # The recorded ground truth is the world's final state.
+    final = np.asarray(last['/swarm/poses'].data).reshape(8, 3)
+    np.testing.assert_array_equal(final, np.array(doc['runs'][0]['final_postures']))
+
+
+def test_file_is_rosbag2_shaped(recorded):
+    path, _, _ = recorded
+    with open(path, 'rb') as stream:
+        reader = make_reader(stream)
+        header = reader.get_header()
+        summary = reader.get_summary()
+        meta = {m.name: m.metadata for m in reader.iter_metadata()}
+    assert header.profile == 'ros2'
+    assert summary.statistics.message_count == sum(summary.statistics.channel_message_counts
+                                                   .values())
+    for schema in summary.schemas.values():
+        assert schema.encoding == 'ros2msg'
+        assert schema.data.decode() == schema_text(schema.name)    # installed definitions
+    for channel in summary.channels.values():
+        assert channel.message_encoding == 'cdr'
+        assert 'offered_qos_profiles' in channel.metadata
+    params = json.loads(meta['swarm_polar']['parameters'])
+    assert params['behaviour'] == 'rendezvous' and params['robots'] == 8
+
+
+def test_recorded_metrics_equal_metrics_recomputed_from_recorded_poses(recorded):
+    path, _, _ = recorded
+    reader = mcap_io.RunReader(str(path))
+    params = SwarmParams.from_mapping(reader.metadata()['parameters'])
+    poses, rows = [], []
+    for topic, _, msg in reader.messages(topics=['/swarm/poses', '/swarm/metrics']):
+        data = np.asarray(msg.data)
+        (poses if topic == '/swarm/poses' else rows).append(data)
+    landmark = scenarios.landmarks(params, params.seed)[0]
+    for k in (0, 1, STEPS // 2, STEPS):
+        p = poses[k].reshape(-1, 3)
+        expected = metrics.step_metrics(params, rows[k][0], p[:, :2], np.ones(8, bool),
+                                        landmark)
+        np.testing.assert_allclose(rows[k], expected, rtol=1e-12)
+    assert rows[-1][metrics.step_columns('rendezvous').index('mean_distance_to_point')] < \
+        rows[0][metrics.step_columns('rendezvous').index('mean_distance_to_point')]
+
+
+def test_replay_to_rrd_and_read_it_back(recorded):
+    import rerun.chunk as rrc
+    path, doc, tmp = recorded
+    out = tmp / 'run.rrd'
+    r = subprocess.run([sys.executable, '-m', 'swarm_polar', 'replay', str(path), '--save',
+                        str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    chunks = rrc.RrdReader(str(out)).store().stream().to_chunks()
+    by_entity = collections.defaultdict(list)
+    for chunk in chunks:
+        by_entity[chunk.entity_path].append(chunk)
+    for entity in ('/world/robots', '/world/headings', '/world/trails', '/world/zone',
+                   '/metrics/average_distance', '/parameters'):
+        assert entity in by_entity, sorted(by_entity)
+    rows = sum(c.num_rows for c in by_entity['/world/robots'])
+    assert rows == STEPS + 1
+    batch = by_entity['/world/robots'][0].to_record_batch()
+    names = batch.schema.names
+    positions = batch.column(names.index(next(n for n in names if 'positions' in n)))
+    times = batch.column(names.index('sim_time')).to_pylist()
+    last = int(np.argmax([t.value if hasattr(t, 'value') else t for t in times]))
+    if len(times) == STEPS + 1:
+        np.testing.assert_allclose(np.array(positions[last].as_py()),
+                                   np.array(doc['runs'][0]['final_postures'])[:, :2],
+                                   atol=1e-4)   # stored as float32
+    first = np.array(positions[0].as_py())
+    params = SwarmParams.from_mapping(doc['parameters'])
+    np.testing.assert_allclose(first, scenarios.initial_postures(params, params.seed)[:, :2],
+                               atol=1e-4)
+
+
+def test_batch_engine_writes_the_same_layout(tmp_path, recorded):
+    path, _, _ = recorded
+    out = tmp_path / 'batch.mcap'
+    r = subprocess.run([sys.executable, '-m', 'swarm_polar', 'sim', '--config',
+                        str(ROOT / 'config' / 'rendezvous.yaml'), '--robots', '8',
+                        '--iterations', str(STEPS), '--mcap', str(out), '--json',
+                        str(tmp_path / 'b.json')], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    ros = replay.inspect(str(path))
+    batch = replay.inspect(str(out))
+    for topic in ('/clock', '/swarm/poses', '/swarm/commands', '/swarm/metrics', '/tf'):
+        assert batch['topics'][topic] == ros['topics'][topic], topic
+    # Same run, same numbers: the lockstep ROS swarm equals the batch engine.
+    for name, value in ros['final_metrics'].items():
+        assert batch['final_metrics'][name] == pytest.approx(value, rel=1e-9, abs=1e-9), name
+    assert batch['metadata']['engine'] == 'batch'
+    # A second write refuses to overwrite.
+    r = subprocess.run([sys.executable, '-m', 'swarm_polar', 'sim', '--mcap', str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and 'exists (use --force' in r.stderr
+
+
+def test_dynamic_encoder_writes_what_rclpy_writes():
+    """Both engines record the same messages (CDR alignment padding bytes may differ)."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import Float64MultiArray
+    from swarm_polar.nodes import convert
+    writer = mcap_io.RunWriter.__new__(mcap_io.RunWriter)
+    writer.encoders = {}
+    values = np.arange(12.0).reshape(4, 3) / 7
+    ours = writer.encode('std_msgs/msg/Float64MultiArray',
+                         mcap_io.table_message(values, ('x', 'y', 'theta')))
+    theirs = serialize_message(convert.table(values, ('x', 'y', 'theta'), 'robots'))
+    assert len(ours) == len(theirs)
+    assert serialize_message(deserialize_message(ours, Float64MultiArray)) == theirs
+    clock = Clock()
+    clock.clock.sec, clock.clock.nanosec = 12, 345
+    assert writer.encode('rosgraph_msgs/msg/Clock',
+                         {'clock': mcap_io.stamp(12_000_000_345)}) == serialize_message(clock)
+
+
+def test_shipped_definitions_equal_the_installed_ones():
+    from swarm_polar.recording import schemas
+    for path in schemas.SHIPPED.glob('*/*.msg'):
+        pkg, name = path.parent.name, path.stem
+        if pkg == 'tf2_msgs':
+            continue
+        installed = schemas.definition_path(pkg, name)
+        assert installed != path, f'{pkg}/{name} is not installed'
+        assert installed.read_text() == path.read_text(), f'{pkg}/{name}'
+    assert schema_text('tf2_msgs/msg/TFMessage', shipped_only=True) == \
+        schema_text('tf2_msgs/msg/TFMessage')
+
+
+def test_record_refuses_existing_file_and_bad_directory(tmp_path, ros_env):
+    existing = tmp_path / 'x.mcap'
+    existing.write_text('keep me')
+    r = subprocess.run(SPAWN + ['--with-world', '--record', str(existing)], env=ros_env,
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and 'exists (use --force' in r.stderr
+    assert existing.read_text() == 'keep me'
+    r = subprocess.run(SPAWN + ['--with-world', '--record', str(tmp_path / 'no' / 'x.mcap')],
+                       env=ros_env, capture_output=True, text=True, timeout=30)
+    assert r.returncode == 2 and 'does not exist' in r.stderr
+
+
+def _run_and_signal(tmp_path, ros_env, sig):
+    path = tmp_path / 'run.mcap'
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
+                   '--robots', '10', '--iterations', '100000', '--quiet', '--record', str(path)]
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    probe = ClockProbe()
+    try:
+        assert probe.wait_for(60.0)
+        t1, w1 = probe.t, time.monotonic()
+        assert probe.wait_for(t1 + 40.0)
+        rate = (probe.t - t1) / (time.monotonic() - w1)       # sim seconds per wall second
+        recorder = [c for c in psutil.Process(proc.pid).children()
+                    if 'swarm_polar.nodes.metrics' in ' '.join(c.cmdline())][0]
+        recorder.send_signal(sig)
+        t_signal = probe.t
+        recorder.wait(timeout=20)
+    finally:
+        probe.close()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+    return path, t_signal, rate
+
+
+def test_sigint_finishes_the_file(tmp_path, ros_env):
+    path, t_signal, _ = _run_and_signal(tmp_path, ros_env, signal.SIGINT)
+    with open(path, 'rb') as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None and summary.statistics.message_count > 0
+    info = replay.inspect(str(path))
+    assert not info['truncated']
+    assert info['duration'] >= t_signal - 1.0
+
+
+def test_sigkill_loses_at_most_about_a_second(tmp_path, ros_env):
+    path, t_signal, rate = _run_and_signal(tmp_path, ros_env, signal.SIGKILL)
+    info = replay.inspect(str(path))
+    assert info['truncated']
+    assert info['topics']['/swarm/poses'] > 0
+    lost_wall_seconds = (t_signal - info['duration']) / rate
+    assert lost_wall_seconds < 1.5, (t_signal, info['duration'], rate)
