@@ -14,26 +14,21 @@ from swarm_polar.core.params import BEHAVIOURS, parse_assignment, SwarmParams
 from swarm_polar.core.params_file import read_sections
 
 
-def positive_int(text):
-    """Argparse type: an integer >= 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f'{value} must be >= 1')
-    return value
+def int_at_least(lowest):
+    """Argparse type: an integer >= lowest (raises ArgumentTypeError otherwise)."""
+    def parse(text):
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
+        if value < lowest:
+            raise argparse.ArgumentTypeError(f'{value} must be >= {lowest}')
+        return value
+    return parse
 
 
-def non_negative_int(text):
-    """Argparse type: an integer >= 0."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f'{value} must be >= 0')
-    return value
+positive_int = int_at_least(1)
+non_negative_int = int_at_least(0)
 
 
 def add_run_options(parser, config_flags=('--config',)):

@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-SOURCES = ['swarm_polar', 'test', 'scripts', 'benchmarks', 'setup.py']
+SOURCES = ['swarm_polar', 'test', 'scripts', 'benchmarks', 'docs', 'setup.py']
 
 
 def _python_files():

@@ -58,3 +58,12 @@ def test_params_file_errors(tmp_path):
         read_sections(bad)
     with pytest.raises(InputError, match='cannot read'):
         read_sections(tmp_path / 'missing.yaml')
+
+
+def test_parameter_reference_matches_the_code(root):
+    import importlib.util
+    spec = importlib.util.spec_from_file_location('gen', root / 'docs' / 'gen_parameters.py')
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    text = (root / 'docs' / 'PARAMETERS.md').read_text()
+    assert gen.render(text) == text, 'run: python docs/gen_parameters.py'

@@ -111,6 +111,7 @@ class WorldNode(Node):
         self.imu_msgs = [Imu() for _ in range(n)]
         self.timer = self.create_timer(0.02, self.on_timer)
         self.realtime_timer = None
+        self.tick_times = []
         self.get_logger().info(
             f'{p.behaviour} with {n} robots, seed {p.seed}, {p.iterations} iterations, '
             f'{self.world_params.mode}; waiting for robots')
@@ -278,6 +279,7 @@ class WorldNode(Node):
         """Realtime: integrate with the latest commands, then sense the next step."""
         if self.state != 'running':
             return
+        self.tick_times.append(time.monotonic())
         self.advance()
         if self.state == 'running':
             self.publish_sensing()
@@ -309,8 +311,14 @@ class WorldNode(Node):
         self.ok = ok
         wall = time.monotonic() - (self.run_started or self.started_at)
         failed = [int(i) for i in np.flatnonzero(~self.alive[0])]
+        period = np.diff(self.tick_times)
+        timing = {}
+        if len(period):      # realtime: how closely the step period was held
+            timing = {'period_mean': float(period.mean()), 'period_std': float(period.std()),
+                      'period_max': float(period.max()),
+                      'period_target': self.params.t_s / self.world_params.realtime_factor}
         self.event('finished', ok=ok, failed=failed, rejected=self.rejected,
-                   wall_seconds=wall, final_postures=self.poses[0].tolist())
+                   wall_seconds=wall, final_postures=self.poses[0].tolist(), **timing)
         rate = self.step_index / wall if wall > 0 else math.inf
         self.get_logger().info(f'finished: {self.step_index} steps in {wall:.2f} s '
                                f'({rate:.0f} steps/s), {len(failed)} failed')

@@ -1,0 +1,130 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+ROS 2 swarm: wall time and lockstep steps/s, start-up, CPU and memory per process, realtime
+period accuracy, recording overhead, replay speed.
+
+Run: .venv/bin/python benchmarks/bench_ros.py [--iterations 2000] [--big-iterations 500]
+Each case runs scripts/spawn_swarm.py in its own ROS domain; figures are printed as measured.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import psutil
+from machine import describe
+
+from swarm_polar.recording import mcap_io
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SPAWN = [sys.executable, os.path.join(ROOT, 'scripts', 'spawn_swarm.py')]
+DOMAIN = [40]
+
+
+def run(n, processes, iterations, extra=(), behaviour='aggregation'):
+    """One spawner run; returns a dict of figures."""
+    DOMAIN[0] += 1
+    tmp = tempfile.mkdtemp()
+    out = os.path.join(tmp, 'run.json')
+    env = dict(os.environ, ROS_DOMAIN_ID=str(DOMAIN[0]),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    cmd = SPAWN + ['--params-file', os.path.join(ROOT, 'config', f'{behaviour}.yaml'),
+                   '--with-world', '--robots', str(n), '--processes', str(processes),
+                   '--iterations', str(iterations), '--json', out, *extra]
+    start = time.monotonic()
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
+    parent = psutil.Process(proc.pid)
+    peak_rss, cpu = {}, {}
+    while proc.poll() is None:
+        try:
+            for child in parent.children(recursive=True):
+                with child.oneshot():
+                    peak_rss[child.pid] = max(peak_rss.get(child.pid, 0),
+                                              child.memory_info().rss)
+                    t = child.cpu_times()
+                    cpu[child.pid] = t.user + t.system
+        except psutil.Error:
+            pass
+        time.sleep(0.5)
+    wall = time.monotonic() - start
+    err = proc.stderr.read()
+    discovery = None
+    for line in err.splitlines():
+        if 'all robots connected after' in line:
+            discovery = float(line.split('after')[1].split('s')[0])
+    doc = json.load(open(out)) if os.path.exists(out) else None
+    run_wall = doc['wall_seconds'] if doc else float('nan')
+    return {'n': n, 'processes': processes, 'iterations': iterations, 'ok': proc.returncode == 0,
+            'wall_total': wall, 'run_seconds': run_wall, 'steps_per_s': iterations / run_wall,
+            'discovery': discovery, 'procs': len(peak_rss),
+            'rss_mb_per_proc': (sum(peak_rss.values()) / max(len(peak_rss), 1)) / 2 ** 20,
+            'cpu_s_per_proc': sum(cpu.values()) / max(len(cpu), 1), 'stderr': err,
+            'doc': doc}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
+    parser.add_argument('--iterations', type=int, default=2000, help='N = 10 runs')
+    parser.add_argument('--big-iterations', type=int, default=500, help='N = 100 runs')
+    parser.add_argument('--skip-100-processes', action='store_true')
+    args = parser.parse_args()
+    print(describe(), flush=True)
+    print(f"{'N':>4}{'P':>5}{'iters':>7}{'ok':>4}{'steps/s':>9}{'run s':>8}{'total s':>9}"
+          f"{'discovery s':>13}{'MB/proc':>9}{'CPU s/proc':>11}", flush=True)
+    cases = [(10, 1, args.iterations), (10, 4, args.iterations), (10, 10, args.iterations),
+             (100, 1, args.big_iterations), (100, 4, args.big_iterations)]
+    if not args.skip_100_processes:
+        cases.append((100, 100, args.big_iterations))
+    results = {}
+    for n, p, iters in cases:
+        r = run(n, p, iters)
+        results[(n, p)] = r
+        print(f"{n:>4}{p:>5}{iters:>7}{'y' if r['ok'] else 'N':>4}{r['steps_per_s']:>9.1f}"
+              f"{r['run_seconds']:>8.1f}{r['wall_total']:>9.1f}{r['discovery'] or 0:>13.1f}"
+              f"{r['rss_mb_per_proc']:>9.0f}{r['cpu_s_per_proc']:>11.1f}", flush=True)
+    # Recording overhead, same run with and without --record (N = 100, 4 processes).
+    tmp = tempfile.mkdtemp()
+    plain = results[(100, 4)]
+    rec = run(100, 4, args.big_iterations, extra=('--record', os.path.join(tmp, 'r.mcap')))
+    slow = plain['steps_per_s'] / rec['steps_per_s'] - 1
+    print(f'recording, N = 100, P = 4: {plain["steps_per_s"]:.1f} steps/s without, '
+          f'{rec["steps_per_s"]:.1f} with --record ({100 * slow:+.0f}% slower)', flush=True)
+    # Realtime mode: how closely the step period is held.
+    for n in (10, 100):
+        period = realtime_stats(n)
+        print(f"realtime N = {n}: target {period['period_target'] * 1e3:.1f} ms, mean "
+              f"{period['period_mean'] * 1e3:.1f} ms, std {period['period_std'] * 1e3:.2f} ms,"
+              f" max {period['period_max'] * 1e3:.1f} ms", flush=True)
+    # Replay speed of a 100-robot, 2000-step file (written by the batch engine).
+    mcap = os.path.join(tmp, 'big.mcap')
+    subprocess.run([sys.executable, '-m', 'swarm_polar', 'sim', '--robots', '100', '--mcap',
+                    mcap], check=True, capture_output=True)
+    t0 = time.monotonic()
+    subprocess.run([sys.executable, '-m', 'swarm_polar', 'replay', mcap, '--save',
+                    os.path.join(tmp, 'big.rrd')], check=True, capture_output=True)
+    print(f'replay of a 100-robot, 2000-step file to .rrd: {time.monotonic() - t0:.1f} s '
+          f'(file {os.path.getsize(mcap) / 2**20:.1f} MiB)', flush=True)
+    return 0
+
+
+def realtime_stats(n, steps=200):
+    """Run realtime mode and read the world's period statistics from the recording."""
+    tmp = tempfile.mkdtemp()
+    path = os.path.join(tmp, 'rt.mcap')
+    run(n, min(n, 4), steps, extra=('--set', 'mode=realtime', '--record', path))
+    for topic, _, msg in mcap_io.RunReader(path).messages(topics=[mcap_io.EVENTS]):
+        event = json.loads(msg.data)
+        if event.get('event') == 'finished':
+            return event
+    return {'period_target': float('nan'), 'period_mean': float('nan'),
+            'period_std': float('nan'), 'period_max': float('nan')}
+
+
+if __name__ == '__main__':
+    sys.exit(main())

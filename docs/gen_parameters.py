@@ -1,0 +1,36 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Write the parameter tables of docs/PARAMETERS.md from the dataclasses (the one source)."""
+
+import pathlib
+import sys
+
+from swarm_polar.core.params import RobotParams, SwarmParams, WorldParams
+
+MARK_BEGIN, MARK_END = '<!-- generated: begin -->', '<!-- generated: end -->'
+
+
+def tables():
+    """Markdown tables of every parameter: name, default, unit, allowed, meaning."""
+    out = []
+    for title, cls in (('Run (every node, swarm-polar sim)', SwarmParams),
+                       ('World node only', WorldParams), ('Robot node only', RobotParams)):
+        out += [f'### {title}', '', '| name | default | unit | allowed | meaning |',
+                '|---|---|---|---|---|']
+        for name, default, unit, allowed, doc in cls.describe():
+            out.append(f'| `{name}` | `{default!r}` | {unit} | {allowed} | {doc} |')
+        out.append('')
+    return '\n'.join(out)
+
+
+def render(text):
+    """Replace the generated block of a document."""
+    head, _, rest = text.partition(MARK_BEGIN)
+    _, _, tail = rest.partition(MARK_END)
+    return f'{head}{MARK_BEGIN}\n{tables()}\n{MARK_END}{tail}'
+
+
+if __name__ == '__main__':
+    path = pathlib.Path(__file__).with_name('PARAMETERS.md')
+    path.write_text(render(path.read_text()))
+    sys.exit(0)
