@@ -81,7 +81,7 @@ def cmd_replay(args):
         print(f'wrote {save} ({len(run["times"])} steps); open it with: rerun {save}   '
               f'(no display: rerun {save} --serve-web)')
     elif args.serve_web:
-        print('serving the web viewer; Ctrl-C to stop')
+        print(f"serving the web viewer at {run['web_url']} ; Ctrl-C to stop", flush=True)
         try:
             import time
             while True:

@@ -159,18 +159,29 @@ def send(run, rec):
                              columns=rr.Scalars.columns(scalars=run['metrics'][:, j]))
 
 
+WEB_PORT = 9090
+
+
 def replay(path, save=None, spawn=False, serve_web=False, progress=None):
-    """Load a run and send it to Rerun: an .rrd file, a spawned viewer, or the web viewer."""
+    """
+    Load a run and send it to Rerun: an .rrd file, a spawned viewer, or the web viewer.
+
+    With serve_web the viewer is served on http://localhost:9090 (no browser is opened) and the
+    data on a gRPC port; the caller keeps the process alive.
+    """
     import rerun as rr
     run = load(path, progress)
     rec = rr.RecordingStream('swarm_polar')
+    run['web_url'] = None
     if save:
         rec.save(save, default_blueprint=blueprint())
     elif spawn:
         rec.spawn(default_blueprint=blueprint())
     elif serve_web:
         uri = rec.serve_grpc(default_blueprint=blueprint())
-        rr.serve_web_viewer(connect_to=uri)
+        rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=uri)
+        run['web_url'] = f'http://localhost:{WEB_PORT}/?url={uri}'
+        run['grpc_url'] = uri
     send(run, rec)
     rec.flush()
     if save:
