@@ -18,6 +18,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 from swarm_polar.core.errors import SwarmPolarError
@@ -188,7 +189,6 @@ def run(args):
         status = 130
     finally:
         swarm.stop()
-        monitor.close()
         tmp.cleanup()
     crashed = swarm.crashed()
     for label, code in crashed:
@@ -201,7 +201,24 @@ def run(args):
             say(f'spawn_swarm: wrote {args.json}')
     if record is not None and not args.quiet:
         say(f'spawn_swarm: recorded {args.record} (replay: swarm-polar replay {args.record})')
+    close_or_exit(monitor, status)
     return status
+
+
+def close_or_exit(monitor, status, timeout=5.0):
+    """
+    Destroy the monitor node; if DDS hangs doing so, exit with `status` anyway.
+
+    Destroying a node can block in Fast DDS after many participants vanished at once (seen
+    with 100 robot processes); by then every child is stopped and every file written.
+    """
+    closer = threading.Thread(target=monitor.close, daemon=True)
+    closer.start()
+    closer.join(timeout)
+    if closer.is_alive():
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
 
 
 def write_summary(path, params, monitor, crashed):

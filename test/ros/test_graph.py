@@ -47,9 +47,13 @@ def test_topic_names_types_and_counts(ros_env):
                 expected[f'/robot_{i}/{name}'] = kind
 
         def complete():
+            # Discovery is eventually consistent: wait for every name and endpoint.
             topics = dict(node.get_topic_names_and_types())
-            return all(t in topics for t in expected)
-        assert _wait(complete), sorted(dict(node.get_topic_names_and_types()))
+            return (all(t in topics for t in expected)
+                    and all(node.count_publishers(t) >= 1 for t in expected)
+                    and all(node.count_subscribers(t) >= 1 for t in expected
+                            if t.startswith('/robot_') or t == '/swarm/poses'))
+        assert _wait(complete, timeout=60), sorted(dict(node.get_topic_names_and_types()))
         topics = dict(node.get_topic_names_and_types())
         for name, kind in expected.items():
             assert topics[name] == [kind], name
