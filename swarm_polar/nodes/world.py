@@ -73,7 +73,6 @@ class WorldNode(Node):
         n = p.robots
         self.n_payload = len(self.behaviour.PAYLOAD)
         self.poses = scenarios.initial_postures(p, p.seed)[None].copy()
-        self.initial = self.poses.copy()
         self.landmarks = scenarios.landmarks(p, p.seed)[None]
         self.sensing = SensingModel(p, [p.seed], self.landmarks)
         self.payload = np.full((1, n, self.n_payload), np.nan)
