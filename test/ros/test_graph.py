@@ -49,7 +49,9 @@ def test_topic_names_types_and_counts(ros_env):
         def complete():
             # Discovery is eventually consistent: wait for every name and endpoint.
             topics = dict(node.get_topic_names_and_types())
-            return (all(t in topics for t in expected)
+            nodes = set(node.get_node_names_and_namespaces())
+            return (all(('robot', f'/robot_{i}') in nodes for i in range(N))
+                    and all(t in topics for t in expected)
                     and all(node.count_publishers(t) >= 1 for t in expected)
                     and all(node.count_subscribers(t) >= 1 for t in expected
                             if t.startswith('/robot_') or t == '/swarm/poses'))
