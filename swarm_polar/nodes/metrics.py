@@ -29,17 +29,12 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.core.timebase import step_stamp
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
 from swarm_polar.recording import mcap_io
-from swarm_polar.recording.run_layout import StepRecorder
-
-
-def _ns(stamp):
-    return stamp[0] * 1_000_000_000 + stamp[1]
+from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
 
 
 def message_class(type_name):
@@ -93,7 +88,7 @@ class MetricsNode(Node):
         """Record ground truth, compute and publish the step's metrics, record TF."""
         step = self.poses_seen
         self.poses_seen += 1
-        ns = _ns(step_stamp(step, self.params.t_s))
+        ns = stamp_ns(step, self.params.t_s)
         self.writer.write_cdr(mcap_io.POSES, mcap_io.TYPES[mcap_io.POSES], data, ns)
         poses = convert.untable(deserialize_message(data, Float64MultiArray), POSE_COLUMNS)
         self.recorder.write_step(step, poses, self.alive)
@@ -103,13 +98,13 @@ class MetricsNode(Node):
     def on_commands(self, data):
         """Record the commands the world applied (the k-th ends step k)."""
         self.commands_seen += 1
-        ns = _ns(step_stamp(self.commands_seen, self.params.t_s))
+        ns = stamp_ns(self.commands_seen, self.params.t_s)
         self.writer.write_cdr(mcap_io.COMMANDS, mcap_io.TYPES[mcap_io.COMMANDS], data, ns)
 
     def on_event(self, data):
         """Record an event; a failure updates the live set, 'finished' ends the recording."""
         event = json.loads(deserialize_message(data, String).data)
-        ns = _ns(step_stamp(event.get('step', 0), self.params.t_s))
+        ns = stamp_ns(event.get('step', 0), self.params.t_s)
         self.writer.write_cdr(mcap_io.EVENTS, mcap_io.TYPES[mcap_io.EVENTS], data, ns)
         if event.get('event') == 'failed':
             self.alive[event['index']] = False

@@ -13,7 +13,7 @@ from rclpy.utilities import remove_ros_args
 
 from swarm_polar.nodes.robot import RobotNode
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-from swarm_polar.nodes.world import robot_name
+from swarm_polar.sim.scenarios import robot_name
 
 
 def parse_indices(text):

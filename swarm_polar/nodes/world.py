@@ -46,6 +46,7 @@ from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.sim import scenarios
+from swarm_polar.sim.scenarios import robot_name
 from swarm_polar.sim.engine import world_limits
 from swarm_polar.sim.sensing import SensingModel
 
@@ -55,11 +56,6 @@ EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POSE_COLUMNS = ('x', 'y', 'theta')
 COMMAND_COLUMNS = ('v', 'omega')
-
-
-def robot_name(i):
-    """Namespace of robot i (relative)."""
-    return f'robot_{i}'
 
 
 class WorldNode(Node):

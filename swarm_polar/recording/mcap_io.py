@@ -24,6 +24,7 @@ import os
 import time
 from struct import error as struct_error
 
+import numpy as np
 from mcap.exceptions import McapError
 from mcap.reader import make_reader, NonSeekingReader
 from mcap.records import Metadata
@@ -155,7 +156,6 @@ def stamp(ns):
 
 def tf_message(poses, ns, names):
     """tf2_msgs/TFMessage dict: one world -> robot transform per robot (for Rerun's loader)."""
-    import numpy as np
     half = 0.5 * poses[:, 2]
     z, w = np.sin(half), np.cos(half)
     transforms = []

@@ -32,7 +32,7 @@ class StepRecorder:
         self.writer = writer
         self.params = params
         self.columns = metrics.step_columns(params.behaviour)
-        self.names = [f'robot_{i}' for i in range(params.robots)]
+        self.names = [scenarios.robot_name(i) for i in range(params.robots)]
         lms = scenarios.landmarks(params, params.seed)
         self.landmark = lms[0] if len(lms) else None
         self.ranks = None
