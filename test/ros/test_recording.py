@@ -223,13 +223,16 @@ def _run_and_signal(tmp_path, ros_env, sig):
 
 
 def test_sigint_finishes_the_file(tmp_path, ros_env):
-    path, t_signal, _ = _run_and_signal(tmp_path, ros_env, signal.SIGINT)
+    path, t_signal, rate = _run_and_signal(tmp_path, ros_env, signal.SIGINT)
     with open(path, 'rb') as stream:
         summary = make_reader(stream).get_summary()
     assert summary is not None and summary.statistics.message_count > 0
     info = replay.inspect(str(path))
     assert not info['truncated']
-    assert info['duration'] >= t_signal - 1.0
+    # The lockstep run goes at ~40 sim seconds per wall second, so the bound is in wall time:
+    # the recorder stops within a fraction of a second of the signal, it does not stop early.
+    lost_wall_seconds = (t_signal - info['duration']) / rate
+    assert lost_wall_seconds < 0.5, (t_signal, info['duration'], rate)
 
 
 def test_sigkill_loses_at_most_about_a_second(tmp_path, ros_env):
