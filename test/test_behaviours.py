@@ -89,3 +89,22 @@ def test_flocking_forms_the_chain_in_rank_order_and_spacing_settles(trajectory):
     final = engine.poses[0, order]
     gaps = np.linalg.norm(np.diff(final[:, :2], axis=0), axis=1)
     assert gaps.max() < p.spacing + 2.0 * speed / p.k1
+
+
+@pytest.mark.parametrize('trajectory', ['circle', 'lemniscate'])
+def test_flocking_feedforward_removes_the_chasing_lag(trajectory):
+    base = SwarmParams(behaviour='flocking', robots=10, seed=4, sensing_radius=float('inf'),
+                       trajectory=trajectory)
+    settled = {}
+    for ff in (False, True):
+        doc, engine, trackers, _ = run_batch(base.replace(feedforward=ff), [4, 5])
+        settled[ff] = [(r['timing']['spacing_error_settled'],
+                        r['timing']['tracking_error_settled'],
+                        r['timing']['spacing_error_max_settled']) for r in doc['runs']]
+        ranks = engine.ranks()
+        assert np.all(np.sort(ranks, axis=1) == np.arange(1, 11))   # one chain, every rank
+    speed = base.trajectory_radius * base.trajectory_omega
+    for (s0, t0, _), (s1, t1, m1) in zip(settled[False], settled[True]):
+        assert s0 > 0.8 * speed / base.k1 and t0 > 0.8 * speed / base.k1   # the paper's lag
+        assert s1 < 0.1 * s0 and t1 < 0.1 * t0                           # removed
+        assert m1 < 0.25                                                 # along the chain

@@ -184,6 +184,8 @@ class SwarmParams(_Validated):
                                      'rad/s', lo=0.0, lo_open=True)
     spacing: float = _field(0.5, 'distance l of the anchor point behind the predecessor', 'm',
                             lo=0.0, lo_open=True)
+    feedforward: bool = _field(False, 'flocking, not in the paper: add the anchor velocity '
+                               '(predecessor broadcast, or path) to the posture law')
     # Rendezvous (Algorithm 3, eq. 10-11).
     zone_radius: float = _field(5.0, 'radius of the rendezvous zone', 'm', lo=0.0, lo_open=True)
     d_lim: float = _field(20.0, 'threshold of Algorithm 3: below it, gain from the farthest',

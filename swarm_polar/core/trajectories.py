@@ -43,6 +43,17 @@ def heading(kind, t, radius, omega):
     return np.arctan2(vy, vx)
 
 
+def turn_rate(kind, t, radius, omega):
+    """Rate of change [rad/s] of the direction of travel of the desired point at time t [s]."""
+    wt = omega * np.asarray(t, dtype=float)
+    vx, vy = velocity(kind, t, radius, omega)
+    if kind == 'circle':
+        ax, ay = -radius * omega ** 2 * np.cos(wt), -radius * omega ** 2 * np.sin(wt)
+    else:
+        ax, ay = -radius * omega ** 2 * np.cos(wt), -2.0 * radius * omega ** 2 * np.sin(2.0 * wt)
+    return (vx * ay - vy * ax) / (vx ** 2 + vy ** 2)
+
+
 def start(kind, radius, omega):
     """Offset (x, y) [m] of the trajectory start (t = 0) from its centre."""
     return position(kind, 0.0, radius, omega)

@@ -12,13 +12,15 @@ from ros_helpers import batch, ROOT, spawn
 
 CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 1),
          ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
-         ('flocking_lemniscate.yaml', 3), ('rendezvous.yaml', 1), ('rendezvous.yaml', 3)]
+         ('flocking_lemniscate.yaml', 3), ('rendezvous.yaml', 1), ('rendezvous.yaml', 3),
+         ('flocking_lemniscate.yaml --set feedforward=true', 3)]
 
 
 @pytest.mark.parametrize('config, processes', CASES)
 def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, processes):
+    config, *extra = config.split()
     path = ROOT / 'config' / config
-    options = ['--robots', '10', '--seed', '3']
+    options = ['--robots', '10', '--seed', '3', *extra]
     r, ros = spawn(ros_env, '--params-file', str(path), '--with-world', '--processes',
                    str(processes), '--quiet', *options, json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]

@@ -6,8 +6,9 @@ Self-organised flocking as a platoon (paper Algorithm 2, eq. 7-8).
 Topology creation (Algorithm 2, lines 2-4), in the first step a robot senses the trajectory-start
 beacon: every robot computes the distance to the start of itself and of each neighbour in range
 (from its own readings) and takes rank = 1 + the number of neighbours nearer the start. The
-rank is kept for the whole run (memory) and broadcast with the compass heading on the RAB
-channel: payload (rank, heading).
+rank is kept for the whole run (memory) and broadcast with the compass heading and the
+feed-forward reference (below; zeros with feed-forward off) on the RAB channel: payload
+(rank, heading, v_ref, omega_ref).
 
 Rank 1 leads: its goal is the moving point of the desired path (eq. 7), which it locates from the
 start beacon, its compass and the sim time: goal = beacon + R(-theta) (f(t) - f(0)), with goal
@@ -20,8 +21,21 @@ theta_(i-1). Payloads arrive one step late (they are what neighbours broadcast l
 follower uses its predecessor's previous heading. A follower that does not see its predecessor
 holds its position.
 
-This is a regulation law chasing a moving anchor with no feed-forward: followers lag their anchor
-by roughly speed / k1 (see docs/PARAMETERS.md for the measured settled error).
+The paper's law is regulation chasing a moving anchor with no feed-forward: followers lag their
+anchor by roughly speed / k1 (see docs/PARAMETERS.md for the measured settled error).
+
+Feed-forward (parameter `feedforward`, not in the paper, off by default) removes that lag by
+lead compensation: the goal handed to the posture law is the anchor moved ahead by its velocity
+u divided by k1, goal = anchor + u / k1. In steady motion the law's lag of u / k1 then puts the
+robot on the anchor itself, and since the goal stays ahead of the robot the law never has to
+turn round to a goal just behind it (adding u to the command instead overshoots and makes the
+chain oscillate; measured, docs/PARAMETERS.md). The leader knows its path and uses the desired
+point's velocity. A follower estimates the anchor velocity from its predecessor's broadcast
+reference (v_ref, omega_ref) and previous heading theta_p: the anchor
+p - l (cos theta_p, sin theta_p) moves at v_ref (cos, sin)(theta_p) + l omega_ref (sin, -cos)(theta_p).
+Every robot broadcasts the reference it used (the leader: the path's speed and turn rate), so
+the reference is passed down the chain instead of every robot's corrections, which would
+amplify along it.
 """
 
 import numpy as np
@@ -29,10 +43,10 @@ import numpy as np
 from swarm_polar.core import trajectories
 from swarm_polar.core.observation import Decision
 
-PAYLOAD = ('rank', 'heading')
+PAYLOAD = ('rank', 'heading', 'v_ref', 'omega_ref')
 MEMORY = ('rank',)
 LANDMARKS = ('trajectory_start',)
-RANK, HEADING = 0, 1
+RANK, HEADING, V, OMEGA = 0, 1, 2, 3
 
 
 def rank_from(obs):
@@ -70,17 +84,33 @@ def decide(obs, memory, params):
     pred = np.argmax(is_pred, axis=-1)
     has_pred = is_pred.any(axis=-1)
     px, py = nb.point_at(pred)
-    pred_theta = nb.payload_at(pred)[..., HEADING]
+    pred_payload = nb.payload_at(pred)
+    pred_theta = pred_payload[..., HEADING]
     rel = pred_theta - heading
     follow_x = px - params.spacing * np.cos(rel)
     follow_y = py - params.spacing * np.sin(rel)
     leader = rank == 1.0
     ranked = rank > 0.0
+    zeros = np.zeros(np.shape(rank))
+    ref_v = ref_omega = zeros
+    if params.feedforward:
+        vx, vy = trajectories.velocity(kind, obs.time, a, w)
+        v_p, omega_p = pred_payload[..., V], pred_payload[..., OMEGA]
+        ref_v = np.where(leader, np.hypot(vx, vy), np.where(has_pred, v_p, 0.0))
+        ref_omega = np.where(leader, trajectories.turn_rate(kind, obs.time, a, w),
+                             np.where(has_pred, omega_p, 0.0))
+        fux = v_p * np.cos(rel) + params.spacing * omega_p * np.sin(rel)
+        fuy = v_p * np.sin(rel) - params.spacing * omega_p * np.cos(rel)
+        lux, luy = c * vx + s * vy, -s * vx + c * vy
+        ux = np.where(leader, lux, np.where(has_pred, fux, 0.0))
+        uy = np.where(leader, luy, np.where(has_pred, fuy, 0.0))
+        lead_x, follow_x = lead_x + ux / params.k1, follow_x + ux / params.k1
+        lead_y, follow_y = lead_y + uy / params.k1, follow_y + uy / params.k1
     return Decision(
         goal_x=np.where(leader, lead_x, follow_x),
         goal_y=np.where(leader, lead_y, follow_y),
         theta_d=np.where(leader, lead_theta, pred_theta),
         gain=np.ones(np.shape(rank)),
         hold=~ranked | (~leader & ~has_pred) | (leader & ~obs.landmark_valid[..., 0]),
-        payload=np.stack([rank, heading * np.ones(np.shape(rank))], axis=-1),
+        payload=np.stack([rank, heading + zeros, ref_v, ref_omega], axis=-1),
         memory=rank[..., None])
