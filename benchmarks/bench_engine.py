@@ -13,7 +13,7 @@ import math
 import sys
 import time
 
-from machine import describe
+from swarm_polar.machine import describe
 
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim.engine import BatchEngine

@@ -17,7 +17,7 @@ import tempfile
 import time
 
 import psutil
-from machine import describe
+from swarm_polar.machine import describe
 
 from swarm_polar.recording import mcap_io
 

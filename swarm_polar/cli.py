@@ -112,6 +112,15 @@ def cmd_inspect(args):
     return 0
 
 
+def cmd_paper(args):
+    """Reproduce the paper: experiments, figures and REPORT.md."""
+    from swarm_polar.paper import run
+    path, _, figures = run.run(args.out, seeds=args.seeds, quick=args.quick, ros=args.ros,
+                               force=args.force, quiet=args.quiet)
+    print(f'wrote {path} and {len(figures)} figures in {path.parent / "figures"}')
+    return 0
+
+
 def build_parser():
     """The argparse parser of all verbs."""
     parser = argparse.ArgumentParser(
@@ -138,6 +147,20 @@ def build_parser():
     how.add_argument('--spawn', action='store_true', help='open the native viewer')
     how.add_argument('--serve-web', action='store_true', help='serve the web viewer')
     rep.set_defaults(func=cmd_replay)
+
+    pap = verbs.add_parser('paper', help="reproduce the paper's experiments and figures",
+                           description='Run the paper\'s experiments on the batch engine and '
+                           'write DIR/REPORT.md, DIR/figures/*.png and DIR/data/*.csv.')
+    pap.add_argument('--out', required=True, metavar='DIR', help='output directory')
+    pap.add_argument('--seeds', type=positive_int, default=20, metavar='S',
+                     help='seeds per configuration (default 20)')
+    pap.add_argument('--quick', action='store_true',
+                     help='reduced sizes, seeds and iterations (under a minute)')
+    pap.add_argument('--ros', action='store_true',
+                     help='also run the N = 10 subset as a recorded ROS 2 swarm')
+    pap.add_argument('--force', action='store_true', help='write into a non-empty DIR')
+    pap.add_argument('--quiet', action='store_true', help='no progress output')
+    pap.set_defaults(func=cmd_paper)
 
     ins = verbs.add_parser('inspect', help='topics, counts, parameters, final metrics')
     ins.add_argument('run', metavar='RUN.mcap')

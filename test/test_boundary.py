@@ -1,6 +1,6 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Layering: core/ and sim/ never import ROS; only nodes/ touches message packages."""
+"""Layering: core/, sim/ and paper/ never import ROS; only nodes/ touches message packages."""
 
 import pathlib
 import subprocess
@@ -13,7 +13,8 @@ ROS_MODULES = ('rclpy', 'std_msgs', 'geometry_msgs', 'sensor_msgs', 'rosgraph_ms
 
 def test_importing_core_and_sim_imports_no_ros_module():
     code = ('import sys, pkgutil, importlib, swarm_polar.core, swarm_polar.sim\n'
-            'for pkg in (swarm_polar.core, swarm_polar.sim):\n'
+            'import swarm_polar.paper\n'
+            'for pkg in (swarm_polar.core, swarm_polar.sim, swarm_polar.paper):\n'
             '    for m in pkgutil.walk_packages(pkg.__path__, pkg.__name__ + "."):\n'
             '        importlib.import_module(m.name)\n'
             'import swarm_polar.cli, swarm_polar.sim.batch\n'

@@ -32,7 +32,8 @@ turn round to a goal just behind it (adding u to the command instead overshoots 
 chain oscillate; measured, docs/PARAMETERS.md). The leader knows its path and uses the desired
 point's velocity. A follower estimates the anchor velocity from its predecessor's broadcast
 reference (v_ref, omega_ref) and previous heading theta_p: the anchor
-p - l (cos theta_p, sin theta_p) moves at v_ref (cos, sin)(theta_p) + l omega_ref (sin, -cos)(theta_p).
+p - l (cos theta_p, sin theta_p) moves at
+v_ref (cos, sin)(theta_p) + l omega_ref (sin, -cos)(theta_p).
 Every robot broadcasts the reference it used (the leader: the path's speed and turn rate), so
 the reference is passed down the chain instead of every robot's corrections, which would
 amplify along it.

@@ -1,6 +1,6 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Describe the machine a benchmark ran on (printed with every benchmark's figures)."""
+"""Describe the machine a run ran on (printed with benchmark figures and in paper reports)."""
 
 import os
 import platform

@@ -1,0 +1,3 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Reproduction of the paper's experiments (`swarm-polar paper`): data, figures, REPORT.md."""

@@ -1,0 +1,127 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The ROS-swarm subset of the paper: N = 10 aggregation and rendezvous run as a distributed ROS 2
+swarm (spawn_swarm --with-world --record), recomputed from the MCAP recordings alone, next to the
+batch engine's run of the same seed.
+
+No rclpy import here: the swarm runs in child processes; the recordings are read with mcap.
+"""
+
+import importlib.util
+import os
+import subprocess
+import sys
+
+import numpy as np
+
+from swarm_polar.core import metrics
+from swarm_polar.core.errors import SwarmPolarError
+from swarm_polar.paper.experiments import base_params, SERIES_EVERY
+from swarm_polar.recording import replay
+from swarm_polar.sim import scenarios
+from swarm_polar.sim.engine import BatchEngine
+
+BEHAVIOURS = ('aggregation', 'rendezvous')
+ROBOTS = 10
+
+
+def check_available():
+    """Raise SwarmPolarError with a clear message when rclpy cannot be imported."""
+    if importlib.util.find_spec('rclpy') is None:
+        msg = ('--ros needs ROS 2 Jazzy rclpy (pip install ros-jazzy-rclpy[fastrtps] '
+               'ros-jazzy-common-interfaces, or source a ROS 2 install)')
+        raise SwarmPolarError(msg)
+
+
+def record(path, behaviour, seed, iterations, env=None, timeout=600):
+    """Run a lockstep ROS swarm of ROBOTS robots to completion, recorded to `path`."""
+    cmd = [sys.executable, '-m', 'swarm_polar.spawner', '--with-world', '--quiet',
+           '--behaviour', behaviour, '--robots', str(ROBOTS), '--seed', str(seed),
+           '--iterations', str(iterations), '--record', str(path), '--force']
+    env = dict(os.environ if env is None else env)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    try:
+        r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired as err:
+        msg = f'the ROS swarm run ({behaviour}, seed {seed}) did not finish in {timeout} s'
+        raise SwarmPolarError(msg) from err
+    if r.returncode != 0:
+        tail = ' | '.join(r.stderr.strip().splitlines()[-3:])
+        msg = f'the ROS swarm run ({behaviour}, seed {seed}) failed ({r.returncode}): {tail}'
+        raise SwarmPolarError(msg)
+
+
+def _batch_poses(params, seed):
+    """Poses (T, N, 3) of the batch engine's run at every step, starting with step 0."""
+    engine = BatchEngine(params, seeds=[seed])
+    trace, _ = engine.run(trace_every=1)
+    return trace.arrays()[1][:, 0]
+
+
+def _timing(params, seed, times, poses):
+    point = scenarios.landmarks(params, seed)[0]
+    d = np.linalg.norm(poses[..., :2] - point, axis=-1)        # (T, N)
+    inside = d <= params.zone_radius
+    arrival = np.array([times[np.argmax(col)] if col.any() else np.nan for col in inside.T])
+    everyone = inside.all(axis=-1)
+    all_in = times[np.argmax(everyone)] if everyone.any() else np.nan
+    return metrics.arrival_summary(arrival, all_in), d
+
+
+def ros_subset(plan, directory, progress, env=None):
+    """Run, record and recompute the subset; tables 'ros_runs' and 'ros_series'."""
+    check_available()
+    runs, series, positions = [], [], []
+    directory.mkdir(parents=True, exist_ok=True)
+    for behaviour in BEHAVIOURS:
+        for seed in plan.ros_seeds:
+            progress.stage(f'ROS swarm {behaviour} N = {ROBOTS}, seed {seed} (recording)')
+            path = directory / f'{behaviour}_seed{seed}.mcap'
+            record(path, behaviour, seed, plan.ros_iterations, env=env)
+            run = replay.load(str(path))
+            params = run['params']
+            if params != base_params(behaviour, ROBOTS, plan.ros_iterations, seed=seed):
+                msg = f'{path}: recorded parameters differ from the plan'
+                raise SwarmPolarError(msg)
+            engines = {'ros': (run['times'], run['poses']),
+                       'batch': (run['times'], _batch_poses(params, seed))}
+            if engines['batch'][1].shape != run['poses'].shape:
+                msg = (f'{path}: {len(run["poses"])} recorded steps, expected '
+                       f'{plan.ros_iterations + 1}')
+                raise SwarmPolarError(msg)
+            difference = float(np.abs(engines['ros'][1][..., :2]
+                                      - engines['batch'][1][..., :2]).max())
+            per_engine = {}
+            for name, (times, poses) in engines.items():
+                row = {'behaviour': behaviour, 'seed': seed, 'engine': name,
+                       'file': path.name if name == 'ros' else '(batch engine)',
+                       'steps': len(times) - 1, 'max_position_difference': difference}
+                for group, frame in (('initial', poses[0]), ('final', poses[-1])):
+                    m = metrics.aggregation_metrics(frame[:, :2], params.t_close)
+                    row.update({f'{group}.{k}': v for k, v in m.items()})
+                avg = np.array([metrics.average_distances(f[:, :2]).mean() for f in poses])
+                per_engine[name] = {'average_distance': avg}
+                if behaviour == 'rendezvous':
+                    timing, d = _timing(params, seed, times, poses)
+                    row.update({f'timing.{k}': v for k, v in timing.items()})
+                    per_engine[name]['distance_to_point'] = d.mean(axis=-1)
+                runs.append(row)
+            robot_d = None
+            if behaviour == 'rendezvous' and seed == plan.ros_seeds[0]:
+                robot_d = _timing(params, seed, run['times'], run['poses'])[1]
+            for step in range(0, len(run['times']), SERIES_EVERY):
+                row = {'behaviour': behaviour, 'seed': seed, 'time': run['times'][step]}
+                for name, values in per_engine.items():
+                    for key, arr in values.items():
+                        row[f'{name}.{key}'] = arr[step]
+                if robot_d is not None:
+                    row.update({f'robot_{i}': v for i, v in enumerate(robot_d[step])})
+                series.append(row)
+            if seed == plan.ros_seeds[0]:
+                final = run['poses'][-1]
+                labels = metrics.cluster_labels(final[:, :2], params.t_close)
+                positions += [{'behaviour': behaviour, 'seed': seed, 'robot': i, 'x': x,
+                               'y': y, 'theta': th, 'cluster': int(c)}
+                              for i, ((x, y, th), c) in enumerate(zip(final, labels))]
+    return {'ros_runs': runs, 'ros_series': series, 'ros_positions': positions}
