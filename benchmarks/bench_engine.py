@@ -13,9 +13,8 @@ import math
 import sys
 import time
 
-from swarm_polar.machine import describe
-
 from swarm_polar.core.params import SwarmParams
+from swarm_polar.machine import describe
 from swarm_polar.sim.engine import BatchEngine
 
 TARGETS = {100: 1_000_000, 1000: 500_000, 10000: 300_000}

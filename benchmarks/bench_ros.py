@@ -18,7 +18,6 @@ import time
 
 import psutil
 from swarm_polar.machine import describe
-
 from swarm_polar.recording import mcap_io
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
