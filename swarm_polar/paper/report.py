@@ -19,6 +19,11 @@ def _table(header, rows):
     return '\n'.join(lines) + '\n'
 
 
+def _images(*names):
+    """Markdown image links to DIR/figures/<name>, one a line."""
+    return ''.join(f'![](figures/{n})\n' for n in names)
+
+
 def _fmt(x, digits=4):
     return 'n/a' if x is None or (isinstance(x, float) and math.isnan(x)) else f'{x:.{digits}g}'
 
@@ -80,10 +85,9 @@ def _aggregation_section(tables):
     out.append(_table(['N', 'avg distance initial', 'avg distance final', 'main aggregate %',
                        'ECS initial', 'ECS final', 'TD initial', 'TD final',
                        'largest cluster'], body))
-    out.append('![](figures/fig09_average_distance.png)\n![](figures/fig10_main_aggregate.png)'
-               '\n![](figures/fig11_ecs.png)\n![](figures/fig12_td.png)\n'
-               '![](figures/fig13_final_positions.png)\n'
-               '![](figures/fig14_average_distance_time.png)\n')
+    out.append(_images('fig09_average_distance.png', 'fig10_main_aggregate.png',
+                       'fig11_ecs.png', 'fig12_td.png', 'fig13_final_positions.png',
+                       'fig14_average_distance_time.png'))
     return '\n'.join(out)
 
 
@@ -119,9 +123,7 @@ def _flocking_section(tables):
     names = [f'fig{15 + k}_flocking_{t}_{int(n)}.png' for k, (t, n) in enumerate(
         (t, n) for t in ('circle', 'lemniscate')
         for n in values(rows, 'robots', trajectory=t))]
-    out.append('\n'.join(f'![](figures/{n})' for n in names)
-               + '\n![](figures/fig19_flocking_trajectories.png)\n'
-               '![](figures/flocking_errors.png)\n')
+    out.append(_images(*names, 'fig19_flocking_trajectories.png', 'flocking_errors.png'))
     return '\n'.join(out)
 
 
@@ -140,9 +142,8 @@ def _rendezvous_section(tables):
             'arrived_fraction')])
     out.append(_table(['N', 'rendezvous time', 'first arrival', 'last arrival', 'spread',
                        'arrived fraction'], body))
-    out.append('![](figures/fig20_rendezvous_time.png)\n'
-               '![](figures/fig23_rendezvous_distance.png)\n'
-               '![](figures/rendezvous_arrival_spread.png)\n')
+    out.append(_images('fig20_rendezvous_time.png', 'fig23_rendezvous_distance.png',
+                       'rendezvous_arrival_spread.png'))
     return '\n'.join(out)
 
 
@@ -176,7 +177,7 @@ def _sensitivity_section(tables):
             body.append(line)
     out.append(_table(header, body))
     out.append(_closest(rows))
-    out.append('![](figures/sensitivity.png)\n')
+    out.append(_images('sensitivity.png'))
     return '\n'.join(out)
 
 
@@ -228,7 +229,7 @@ def _robustness_section(tables):
                 body.append(line)
     out.append(_table(['behaviour', 'perturbation', 'level', 'survivors', 'TD removed %',
                        'largest cluster %', 'in zone %', 'rendezvous time'], body))
-    out.append('![](figures/robustness.png)\n')
+    out.append(_images('robustness.png'))
     return '\n'.join(out)
 
 
@@ -269,7 +270,7 @@ def _scalability_section(tables):
                'one 5 m zone: every robot then senses every other, and a step costs O(N^2) in '
                'any implementation that models a range-and-bearing board faithfully), and the '
                'distances to cover (the workspace grows, the speed limit does not).\n')
-    out.append('![](figures/scalability.png)\n')
+    out.append(_images('scalability.png'))
     return '\n'.join(out)
 
 
@@ -298,7 +299,7 @@ def _ros_section(tables, ros_note):
     worst = max(r['max_position_difference'] for r in rows)
     out.append(f'Largest difference between the ROS swarm and the batch engine over every '
                f'robot and step: {worst:.3g} m.\n')
-    out.append('![](figures/ros_subset.png)\n')
+    out.append(_images('ros_subset.png'))
     return '\n'.join(out)
 
 
