@@ -5,7 +5,9 @@ Batch engine throughput: robot-steps per second over whole runs.
 
 Cases (issue 2): N = 100 with 32 seeds batched (all pairs), N = 1000 and N = 10,000 with a 5 m
 sensing radius (cKDTree); for N > 100 the workspace grows to keep 100 robots per 80 x 80 m.
-Run: .venv/bin/python benchmarks/bench_engine.py [--iterations 2000] [--quick]
+Run: .venv/bin/python benchmarks/bench_engine.py [--iterations 2000] [--quick] [--only N]
+The all-pairs cases also run with the numba kernels switched off (numpy only), in the same run,
+and print the ratio.
 """
 
 import argparse
@@ -15,6 +17,7 @@ import time
 
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.machine import describe
+from swarm_polar.sim import kernels
 from swarm_polar.sim.engine import BatchEngine
 
 TARGETS = {100: 1_000_000, 1000: 500_000, 10000: 300_000}
@@ -43,6 +46,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--iterations', type=int, default=2000)
     parser.add_argument('--quick', action='store_true', help='200 iterations per case')
+    parser.add_argument('--only', type=int, metavar='N', help='only the cases with N robots')
     args = parser.parse_args()
     iterations = 200 if args.quick else args.iterations
     print(describe())
@@ -55,11 +59,19 @@ def main():
           f"{'target':>12}{'wall s':>8}  per-chunk robot-steps/s (first -> last)")
     ok = True
     for behaviour, n, seeds, radius in rows:
+        if args.only and n != args.only:
+            continue
         rate, chunks, wall = case(behaviour, n, seeds, radius, iterations)
         target = TARGETS[n]
         ok &= rate >= target
         print(f'{behaviour:<12}{n:>7}{seeds:>6}{radius:>8}{rate:>16,.0f}{target:>12,}'
               f'{wall:>8.1f}  {chunks[0][1]:,.0f} -> {chunks[-1][1]:,.0f}', flush=True)
+        if kernels.AVAILABLE and (n <= 400 or math.isinf(radius)):
+            kernels.AVAILABLE = False
+            slow, _, _ = case(behaviour, n, seeds, radius, iterations)
+            kernels.AVAILABLE = True
+            print(f'{"  numpy only":<33}{slow:>16,.0f}   (kernels x{rate / slow:.2f})',
+                  flush=True)
     print('all targets met' if ok else 'some targets NOT met')
     return 0
 

@@ -19,6 +19,8 @@ import dataclasses
 
 import numpy as np
 
+_FAR_AWAY = 1e300   # added to (subtracted from) invalid ranges in nearest_farthest
+
 
 def take_last(values, index):
     """values[..., index] for an index array of the leading shape: (..., M) -> (...)."""
@@ -52,9 +54,35 @@ class Readings:
         """Payload column `column` of all readings (..., M)."""
         raise NotImplementedError
 
+    def nearest_farthest(self):
+        """
+        Indices of the nearest and farthest valid reading, and whether any reading is valid.
+
+        Each a (...) array; of equal ranges the first is taken. Branch-free: invalid ranges
+        get a huge penalty added (subtracted) instead of an np.where copy.
+        """
+        valid = self.valid
+        penalty = np.multiply(~valid, _FAR_AWAY)
+        near = np.argmin(self.range + penalty, axis=-1)
+        np.subtract(self.range, penalty, out=penalty)
+        far = np.argmax(penalty, axis=-1)
+        return near, far, valid.any(axis=-1)
+
+    def first_with(self, column, value):
+        """
+        Index of the first valid reading whose payload `column` equals `value`, and whether
+        there is one: two (...) arrays (value has the leading shape).
+        """
+        match = self.valid & (self.payload_all(column) == np.asarray(value)[..., None])
+        return np.argmax(match, axis=-1), match.any(axis=-1)
+
+    def range_at(self, index):
+        """Range [m] of reading `index` (shape of the leading axes)."""
+        return take_last(self.range, index)
+
     def point_at(self, index):
         """Position (x, y) [m, robot frame] of reading `index`."""
-        r = take_last(self.range, index)
+        r = self.range_at(index)
         b = self.bearing_at(index)
         return r * np.cos(b), r * np.sin(b)
 

@@ -25,6 +25,7 @@ from scipy.spatial import cKDTree
 
 from swarm_polar.core.angles import compass, wrap
 from swarm_polar.core.observation import Observation, Readings, take_last
+from swarm_polar.sim import kernels
 from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
 DENSE_MAX = 400  # all-pairs up to this many robots (or with an infinite radius)
@@ -33,22 +34,66 @@ DENSE_MAX = 400  # all-pairs up to this many robots (or with an infinite radius)
 class GeometryReadings(Readings):
     """Readings of a batch (B, N, M), bearing and payload computed on demand from geometry."""
 
-    def __init__(self, dx, dy, theta, valid, range_, neighbour, payload, bearing_noise):
+    def __init__(self, dx, dy, theta, valid, range_, neighbour, payload, bearing_noise,
+                 xy=None, lazy=None, fast=False):
         """
-        :param dx: (B, N, M) x_j - x_i [m, world frame]
-        :param dy: (B, N, M) y_j - y_i [m]
+        :param dx: (B, N, M) x_j - x_i [m, world frame], or None to compute it from xy
+        :param dy: (B, N, M) y_j - y_i [m], or None
         :param theta: (B, N) headings [rad]
-        :param valid: (B, N, M) bool
-        :param range_: (B, N, M) [m]
+        :param valid: (B, N, M) bool (None with lazy)
+        :param range_: (B, N, M) [m] (None with lazy)
         :param neighbour: (B, N, M) index j of each reading, or None for all pairs (j = column)
         :param payload: (B, N, P) broadcasts of the previous step
         :param bearing_noise: (B, N, M) or None
+        :param xy: (B, N, 2) positions [m] (all pairs without dx, dy)
+        :param lazy: (radius, alive) for all pairs whose range and valid arrays are built only
+            when a behaviour asks for them (numba kernels; the selected readings' ranges are
+            computed with the same formula, so the values are the same bits)
+        :param fast: select with the numba kernels from the arrays (large batches)
         """
-        self.dx, self.dy, self.theta = dx, dy, theta
-        self.valid, self.range = valid, range_
+        self.dx, self.dy, self.theta, self.xy = dx, dy, theta, xy
+        self._valid, self._range = valid, range_
         self.neighbour = neighbour
         self.source = payload
         self.noise = bearing_noise
+        self.lazy = lazy
+        self.fast = fast or lazy is not None
+        self.selection = None
+
+    def _build(self):
+        radius, alive = self.lazy
+        self._range, self._valid, selection = kernels.dense_sensing(self.xy, radius, alive)
+        self.selection = self.selection or selection
+
+    @property
+    def range(self):
+        """Ranges (B, N, M) [m]."""
+        if self._range is None:
+            self._build()
+        return self._range
+
+    @property
+    def valid(self):
+        """Validity (B, N, M) of each reading."""
+        if self._valid is None:
+            self._build()
+        return self._valid
+
+    def range_at(self, index):
+        """Range [m] of reading `index`, from the geometry when the arrays were not built."""
+        if self._range is None:
+            return distance(self._delta(0, index), self._delta(1, index))
+        return take_last(self._range, index)
+
+    def _delta(self, axis, index=None):
+        """x_j - x_i (axis 0) or y_j - y_i (axis 1) of reading `index`, or of all readings."""
+        stored = self.dx if axis == 0 else self.dy
+        if stored is not None:
+            return stored if index is None else take_last(stored, index)
+        c = self.xy[..., axis]                                   # (B, N), all pairs
+        if index is None:
+            return c[:, None, :] - c[:, :, None]
+        return np.take_along_axis(c, np.broadcast_to(index, c.shape), axis=1) - c
 
     def _bearing(self, dx, dy, theta, noise):
         b = np.arctan2(dy, dx) - theta
@@ -59,12 +104,28 @@ class GeometryReadings(Readings):
     def bearing_at(self, index):
         """Bearing of reading `index` (B, N)."""
         noise = None if self.noise is None else take_last(self.noise, index)
-        return self._bearing(take_last(self.dx, index), take_last(self.dy, index),
-                             self.theta, noise)
+        return self._bearing(self._delta(0, index), self._delta(1, index), self.theta, noise)
 
     def bearing_all(self):
         """Bearings of all readings (B, N, M)."""
-        return self._bearing(self.dx, self.dy, self.theta[..., None], self.noise)
+        return self._bearing(self._delta(0), self._delta(1), self.theta[..., None], self.noise)
+
+    def nearest_farthest(self):
+        """As Readings.nearest_farthest, in one fused pass when numba is installed."""
+        if self.selection is None:
+            if self._range is None:
+                self.selection = kernels.select(self.xy, *self.lazy)
+            elif self.fast:
+                self.selection = kernels.nearest_farthest(self._range, self._valid)
+            else:
+                return super().nearest_farthest()
+        return self.selection
+
+    def first_with(self, column, value):
+        """As Readings.first_with, in one fused pass when the arrays were not built."""
+        if self._range is None:
+            return kernels.first_with(self.xy, *self.lazy, self.source[..., column], value)
+        return super().first_with(column, value)
 
     def _sensed(self, index):
         return index if self.neighbour is None else take_last(self.neighbour, index)
@@ -139,6 +200,7 @@ class SensingModel:
         self.rngs = [rng(s, STREAM_SENSING) for s in seeds]
         radius = params.sensing_radius
         self.dense = math.isinf(radius) or params.robots <= DENSE_MAX
+        self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
 
     def _draw(self, kind, shape):
         """Per-swarm noise of one kind, each swarm from its own stream: (B, *shape)."""
@@ -161,18 +223,9 @@ class SensingModel:
             valid = valid & self._draw('keep', shape)
         return range_, valid, bearing_noise
 
-    def sense(self, poses, payload, alive, time):
-        """
-        Observations of all robots for one step.
-
-        :param poses: (B, N, 3) ground truth [m, m, rad]
-        :param payload: (B, N, P) what each robot broadcast last step
-        :param alive: (B, N) bool: failed robots are not sensed
-        :param time: sim time of the step [s]
-        """
+    def _pairs(self, xy, alive):
+        """(dx, dy, neighbour, valid, range) of the robot readings, with numpy (and scipy)."""
         p = self.params
-        xy = poses[..., :2]
-        theta = poses[..., 2]
         if self.dense:
             dx, dy, neighbour, valid = _neighbours_dense(xy)
         else:
@@ -185,12 +238,35 @@ class SensingModel:
                 valid = valid & alive[:, None, :]
             else:
                 valid = valid & alive[np.arange(len(alive))[:, None, None], neighbour]
-        valid = np.broadcast_to(valid, range_.shape)
-        bearing_noise = None
-        if self.noisy:
-            range_, valid, bearing_noise = self._perturb(range_, valid, range_.shape[1:])
-        readings = GeometryReadings(dx, dy, theta, valid, range_, neighbour, payload,
-                                    bearing_noise)
+        return dx, dy, neighbour, valid, range_
+
+    def sense(self, poses, payload, alive, time):
+        """
+        Observations of all robots for one step.
+
+        :param poses: (B, N, 3) ground truth [m, m, rad]
+        :param payload: (B, N, P) what each robot broadcast last step
+        :param alive: (B, N) bool: failed robots are not sensed
+        :param time: sim time of the step [s]
+        """
+        p = self.params
+        xy = poses[..., :2]
+        theta = poses[..., 2]
+        if self.fast and not self.noisy:
+            readings = GeometryReadings(None, None, theta, None, None, None, payload, None,
+                                        xy=xy, lazy=(p.sensing_radius, alive))
+        else:
+            dx = dy = neighbour = None
+            if self.fast:
+                range_, valid, _ = kernels.dense_sensing(xy, p.sensing_radius, alive)
+            else:
+                dx, dy, neighbour, valid, range_ = self._pairs(xy, alive)
+            valid = np.broadcast_to(valid, range_.shape)
+            bearing_noise = None
+            if self.noisy:
+                range_, valid, bearing_noise = self._perturb(range_, valid, range_.shape[1:])
+            readings = GeometryReadings(dx, dy, theta, valid, range_, neighbour, payload,
+                                        bearing_noise, xy=xy, fast=self.fast)
         # Beacons.
         lx = self.landmarks[:, None, :, 0] - xy[..., 0, None]
         ly = self.landmarks[:, None, :, 1] - xy[..., 1, None]

@@ -17,22 +17,9 @@ MEMORY = ()
 LANDMARKS = ()
 
 
-_FAR_AWAY = 1e300   # added to (subtracted from) invalid ranges; branch-free, unlike np.where
-
-
-def nearest_farthest(readings):
-    """Indices of the nearest and farthest valid reading, and whether any reading is valid."""
-    valid = readings.valid
-    penalty = np.multiply(~valid, _FAR_AWAY)
-    near = np.argmin(readings.range + penalty, axis=-1)
-    np.subtract(readings.range, penalty, out=penalty)
-    far = np.argmax(penalty, axis=-1)
-    return near, far, valid.any(axis=-1)
-
-
 def decide(obs, memory, params):
     """Goal = centroid of self, nearest and farthest robot in range (Algorithm 1, lines 4-7)."""
-    near, far, seen = nearest_farthest(obs.neighbours)
+    near, far, seen = obs.neighbours.nearest_farthest()
     nx, ny = obs.neighbours.point_at(near)
     fx, fy = obs.neighbours.point_at(far)
     shape = np.shape(seen)

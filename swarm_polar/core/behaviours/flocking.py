@@ -81,9 +81,7 @@ def decide(obs, memory, params):
     lead_theta = trajectories.heading(kind, obs.time, a, w)
     # Follower (eq. 8): anchor at distance l behind the predecessor.
     nb = obs.neighbours
-    is_pred = nb.valid & (nb.payload_all(RANK) == (rank - 1.0)[..., None])
-    pred = np.argmax(is_pred, axis=-1)
-    has_pred = is_pred.any(axis=-1)
+    pred, has_pred = nb.first_with(RANK, rank - 1.0)
     px, py = nb.point_at(pred)
     pred_payload = nb.payload_at(pred)
     pred_theta = pred_payload[..., HEADING]

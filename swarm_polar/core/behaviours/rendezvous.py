@@ -16,7 +16,6 @@ other robot uses K = 1; one that does not sense the beacon holds its position.
 
 import numpy as np
 
-from swarm_polar.core.behaviours.aggregation import nearest_farthest
 from swarm_polar.core.observation import Decision
 
 PAYLOAD = ()
@@ -36,7 +35,7 @@ def decide(obs, memory, params):
     rho_i = obs.landmark_range[..., 0]
     beta = obs.landmark_bearing[..., 0]
     bx, by = rho_i * np.cos(beta), rho_i * np.sin(beta)
-    near, far, seen = nearest_farthest(obs.neighbours)
+    near, far, seen = obs.neighbours.nearest_farthest()
     nx, ny = obs.neighbours.point_at(near)
     rho_near = np.hypot(bx - nx, by - ny)
     use_far = (rho_i + rho_near) / 2.0 < params.d_lim

@@ -1,0 +1,92 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Fused loops for the batch engine's hot spots, compiled with numba when it is installed.
+
+Each kernel does in one pass over the (B, N, N) pair arrays what the numpy code of
+`sensing` and `Readings.nearest_farthest` does in a dozen, with the same floating-point
+operations in the same order (no fast-math, so no fused multiply-add): the results are
+bit-identical to the numpy path, which a test checks and which keeps the batch engine equal
+to the ROS swarm (whose robots use the numpy path). Without numba, `AVAILABLE` is False and
+the engine uses numpy only; small problems (below MIN_PAIRS pairs a step, e.g. the world node
+of a 10-robot swarm) use numpy too, so they never pay for importing numba.
+"""
+
+import importlib.util
+
+import numpy as np
+
+AVAILABLE = importlib.util.find_spec('numba') is not None    # an accelerator, not a requirement
+MIN_PAIRS = 50_000    # below this many pairs per step numpy is as fast as loading the kernels
+
+
+def worth(swarms, robots):
+    """Whether the kernels pay for B swarms of N robots (all pairs)."""
+    return AVAILABLE and swarms * robots * robots >= MIN_PAIRS
+
+
+def _jit():
+    """The compiled kernels (numba compiles them, or loads them from its cache, on first use)."""
+    from swarm_polar.sim import _jit as compiled
+    return compiled
+
+
+def dense_sensing(xy, radius, alive):
+    """
+    All pairs in one pass: range, valid, and each robot's nearest and farthest valid reading.
+
+    range[b, i, j] = |p_j - p_i| (the formula of sensing.distance); valid = (i != j) and
+    range <= radius and robot j alive (radius may be inf).
+    :param xy: (B, N, 2) positions [m]
+    :param alive: (B, N) bool
+    :returns: range (B, N, N), valid (B, N, N), (near, far, seen) as nearest_farthest
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    b, n = xy.shape[:2]
+    range_, valid = np.empty((b, n, n)), np.empty((b, n, n), dtype=bool)
+    near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)
+    seen = np.empty((b, n), dtype=bool)
+    _jit().dense_sensing(xy, float(radius), np.ascontiguousarray(alive), range_, valid, near,
+                         far, seen)
+    return range_, valid, (near, far, seen)
+
+
+def select(xy, radius, alive):
+    """
+    (near, far, seen) of every robot over all pairs, without building the pair arrays.
+
+    The same ranges, masks and choices as dense_sensing (rows run in parallel threads).
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    b, n = xy.shape[:2]
+    near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)
+    seen = np.empty((b, n), dtype=bool)
+    _jit().select(xy, float(radius), np.ascontiguousarray(alive), near, far, seen)
+    return near, far, seen
+
+
+def first_with(xy, radius, alive, column, value):
+    """
+    Over all pairs: the first valid reading j of robot i with column[b, j] == value[b, i].
+
+    :param column: (B, N) one payload column of every robot
+    :param value: (B, N) the value each robot looks for
+    :returns: (index, found), each (B, N)
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    b, n = xy.shape[:2]
+    index, found = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=bool)
+    value = np.ascontiguousarray(np.broadcast_to(value, (b, n)), dtype=float)
+    _jit().first_with(xy, float(radius), np.ascontiguousarray(alive),
+                      np.ascontiguousarray(column), value, index, found)
+    return index, found
+
+
+def nearest_farthest(range_, valid):
+    """(near, far, seen) of (B, N, M) readings; the first of equal ranges, 0 where none."""
+    b, n = range_.shape[:2]
+    near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)
+    seen = np.empty((b, n), dtype=bool)
+    _jit().nearest_farthest(np.ascontiguousarray(range_), np.ascontiguousarray(valid), near,
+                            far, seen)
+    return near, far, seen

@@ -1,0 +1,85 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""The numba kernels give bit for bit what the numpy path gives (so ROS == batch holds)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from swarm_polar.core.observation import DenseReadings
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.sim import kernels
+from swarm_polar.sim.engine import BatchEngine
+from swarm_polar.sim.sensing import SensingModel
+
+
+def test_numba_is_there_so_the_fast_path_is_what_runs():
+    assert kernels.AVAILABLE
+    p = SwarmParams(robots=100)
+    assert SensingModel(p, range(32), np.zeros((32, 0, 2))).fast
+    assert not SensingModel(p, range(1), np.zeros((1, 0, 2))).fast   # the world node's case
+
+
+@pytest.mark.parametrize('radius', [5.0, 20.0, math.inf])
+def test_dense_sensing_equals_the_numpy_readings(radius):
+    g = np.random.default_rng(3)
+    xy = g.uniform(0.0, 40.0, size=(6, 50, 2))
+    xy[:, 10] = xy[:, 11]                      # two robots on the same spot: equal ranges
+    xy[:, 20, 0] = xy[:, 21, 0] + 3.0          # and pairs at exactly the same distance
+    xy[:, 20, 1] = xy[:, 21, 1]
+    xy[:, 22, 0] = xy[:, 21, 0] - 3.0
+    xy[:, 22, 1] = xy[:, 21, 1]
+    alive = g.random((6, 50)) > 0.1
+    params = SwarmParams(robots=50, sensing_radius=radius)
+    model = SensingModel(params, range(6), np.zeros((6, 0, 2)))
+    dx, dy, _, valid, range_ = model._pairs(xy, alive)
+    got_range, got_valid, (near, far, seen) = kernels.dense_sensing(xy, radius, alive)
+    assert np.array_equal(got_range, range_)
+    assert np.array_equal(got_valid, np.broadcast_to(valid, range_.shape))
+    ref_near, ref_far, ref_seen = DenseReadings(range_, np.zeros_like(range_), got_valid,
+                                                np.zeros(range_.shape + (0,))).nearest_farthest()
+    assert np.array_equal(seen, ref_seen) and seen.any() and (~seen).any() == (radius < 10)
+    assert np.array_equal(near[seen], ref_near[seen])
+    assert np.array_equal(far[seen], ref_far[seen])
+    again = kernels.nearest_farthest(range_, got_valid)
+    for a, b in zip(again, (near, far, seen)):
+        assert np.array_equal(a[seen], b[seen])
+
+
+@pytest.mark.parametrize('behaviour', ['aggregation', 'rendezvous', 'flocking'])
+@pytest.mark.parametrize('noisy', [False, True])
+def test_engine_with_and_without_kernels_is_bit_identical(monkeypatch, behaviour, noisy):
+    extra = {'dropout': 0.1, 'range_noise': 0.05, 'bearing_noise': 0.02} if noisy else {}
+    p = SwarmParams(behaviour=behaviour, robots=30, iterations=300,
+                    sensing_radius=math.inf if behaviour == 'flocking' else 20.0, **extra)
+    monkeypatch.setattr(kernels, 'MIN_PAIRS', 0)       # the kernels even for this small case
+    finals = []
+    for available in (True, False):
+        monkeypatch.setattr(kernels, 'AVAILABLE', available)
+        engine = BatchEngine(p, seeds=range(3))
+        engine.run(failures={100: [3, 7]})
+        finals.append(engine.poses.copy())
+    assert np.array_equal(finals[0], finals[1])
+    assert np.abs(finals[0] - BatchEngine(p, seeds=range(3)).poses).max() > 1.0   # it moved
+
+
+def test_select_and_first_with_equal_the_numpy_readings():
+    g = np.random.default_rng(5)
+    xy = np.round(g.uniform(0.0, 30.0, size=(4, 60, 2)), 1)    # a coarse grid: many ties
+    alive = g.random((4, 60)) > 0.1
+    column = g.integers(0, 6, size=(4, 60)).astype(float)
+    value = g.integers(0, 6, size=(4, 60)).astype(float)
+    for radius in (4.0, math.inf):
+        range_, valid, _ = kernels.dense_sensing(xy, radius, alive)
+        ref = DenseReadings(range_, np.zeros_like(range_), valid,
+                            np.broadcast_to(column[:, None, :, None], range_.shape + (1,)))
+        near, far, seen = kernels.select(xy, radius, alive)
+        r_near, r_far, r_seen = ref.nearest_farthest()
+        assert np.array_equal(seen, r_seen)
+        assert np.array_equal(near[seen], r_near[seen]) and np.array_equal(far[seen], r_far[seen])
+        index, found = kernels.first_with(xy, radius, alive, column, value)
+        r_index, r_found = ref.first_with(0, value)
+        assert np.array_equal(found, r_found) and found.any()
+        assert (~found).any() == math.isfinite(radius)
+        assert np.array_equal(index[found], r_index[found])
