@@ -272,7 +272,12 @@ def sensitivity(plan, progress):
 
 
 def robustness(plan, progress):
-    """Robots failing mid-run (0-20% of N), range/bearing noise and dropout."""
+    """
+    Robots failing mid-run (0-20% of N), range/bearing noise and dropout.
+
+    The robots fail at a tenth of the run (44 s of 440 s with the paper's set-up): before the
+    swarm has gathered, so losing them can change the outcome (later, a rendezvous is over).
+    """
     rows = []
     n = plan.robust_size
     cases = [('failures', f) for f in plan.fail_fractions]
@@ -286,7 +291,7 @@ def robustness(plan, progress):
             if kind == 'failures' and level > 0:
                 k = int(round(level * n))
                 chosen = scenarios.rng(0, STREAM_FAILURES).choice(n, size=k, replace=False)
-                failures = {plan.iterations // 2: sorted(int(i) for i in chosen)}
+                failures = {plan.iterations // 10: sorted(int(i) for i in chosen)}
             engine = BatchEngine(p, seeds=plan.sens_seeds)
             trackers = trackers_for(p, engine)
             engine.run(trackers=trackers, failures=failures,

@@ -9,6 +9,8 @@ k of S seeds had a value (e.g. rendezvoused within the run), 'never' that none h
 
 import math
 
+import numpy as np
+
 from swarm_polar.paper.data import cell, column, stats, values, where
 from swarm_polar.paper.experiments import PAPER
 
@@ -208,8 +210,9 @@ def _robustness_section(tables):
     if not rows:
         return ''
     out = ['## Robustness: failed robots, noise, dropout\n',
-           f'N = {int(rows[0]["robots"])}. Failures: that fraction of the robots stops at '
-           'half the run (the same robots for every seed); the metrics are over the survivors. '
+           f'N = {int(rows[0]["robots"])}. Failures: that fraction of the robots stops at a '
+           'tenth of the run, before the swarm has gathered (the same robots for every seed); '
+           'the metrics are over the survivors. '
            'Noise: Gaussian range [m] / bearing [rad] noise, dropout: probability that a '
            'reading is lost, all through the run.\n']
     body = []
@@ -261,8 +264,10 @@ def _scalability_section(tables):
         n = column(rows, 'robots', behaviour=behaviour)
         if len(c) > 1:
             growth = math.log(c[-1] / c[0]) / math.log(n[-1] / n[0])
+            peak = int(np.argmax(c))
             lines.append(f'- {behaviour}: cost per robot-step grows as N^{growth:.2f} from '
-                         f'N = {int(n[0])} to N = {int(n[-1])} ({c[0]:.3g} -> {c[-1]:.3g} µs)')
+                         f'N = {int(n[0])} to N = {int(n[-1])} ({c[0]:.3g} -> {c[-1]:.3g} µs); '
+                         f'the most expensive was N = {int(n[peak])} ({c[peak]:.3g} µs)')
     out.append('\n'.join(lines) + '\n')
     out.append('Reading: a robot\'s work depends on the neighbours within its sensing radius, '
                'not on N, so at constant density nothing in the algorithm bounds N. What grows '
