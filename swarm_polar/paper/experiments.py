@@ -325,8 +325,9 @@ def scalability(plan, progress):
                             sensing_radius=20.0)
             engine = BatchEngine(p, seeds=plan.seeds[:1])
             before = metrics.aggregation_metrics(engine.poses[0, :, :2], p.t_close)
+            engine.step()        # untimed: the first step loads the compiled kernels
             start = wallclock.perf_counter()
-            steps = 0
+            steps = 1
             report = progress.runner(f'{behaviour} N={n}', n)
             while steps < p.iterations:
                 engine.step()
@@ -339,8 +340,8 @@ def scalability(plan, progress):
             after = metrics.aggregation_metrics(engine.poses[0, :, :2], p.t_close)
             row = {'behaviour': behaviour, 'robots': n, 'workspace': side, 'steps': steps,
                    'planned_steps': p.iterations, 'wall_seconds': wall,
-                   'us_per_step': 1e6 * wall / steps,
-                   'us_per_robot_step': 1e6 * wall / (steps * n),
+                   'us_per_step': 1e6 * wall / (steps - 1),
+                   'us_per_robot_step': 1e6 * wall / ((steps - 1) * n),
                    'td_removed': 1.0 - after['td'] / before['td'],
                    'largest_cluster_fraction': after['largest_cluster'] / n,
                    'clusters': after['clusters']}

@@ -244,7 +244,8 @@ def _scalability_section(tables):
            'Batch engine, one seed, sensing radius 20 m, at the paper\'s density (100 robots '
            'in 80 x 80 m: the workspace side grows as 80 sqrt(N / 100)). A run stops at its '
            'planned steps or at the wall-time budget, whichever comes first; the metrics are '
-           'those at the last step run.\n']
+           'those at the last step run; the cost is timed from the second step (the first loads '
+           'the compiled kernels).\n']
     body = []
     for r in rows:
         extra = (f'{100 * r["in_zone_fraction"]:.3g}% in zone' if r['behaviour'] == 'rendezvous'
