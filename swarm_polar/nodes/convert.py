@@ -80,26 +80,39 @@ def fill_imu(msg, theta, stamp):
     return msg
 
 
-def observation(rab, imu, behaviour):
-    """
-    Observation of one robot from its rab table and compass message.
+def compass_reading(imu):
+    """(z, w, sec, nanosec) of a compass message: all a robot keeps of it."""
+    return (imu.orientation.z, imu.orientation.w, imu.header.stamp.sec,
+            imu.header.stamp.nanosec)
 
-    :param rab: (M, 3 + P) array: range, bearing, landmark (-1 for robots), payload
-    :param imu: sensor_msgs/Imu
+
+def observations(rabs, compasses, behaviour):
+    """
+    One Observation of G robots (each row only its own readings), padded to the most readings.
+
+    The shapes are the batch engine's (robots on the leading axis, padded readings marked
+    invalid on the last), so one vectorised robot_step serves the robots of a process and gives
+    each the bits it would get alone.
+    :param rabs: G (M_k, 3 + P) arrays: range, bearing, landmark (-1 for robots), payload
+    :param compasses: G compass_reading tuples
     :param behaviour: the behaviour module (its LANDMARKS and PAYLOAD)
     """
-    p = len(behaviour.PAYLOAD)
-    robots = rab[rab[:, 2] == ROBOT]
-    lms = rab[rab[:, 2] != ROBOT]
-    neighbours = DenseReadings(robots[:, 0], robots[:, 1], np.ones(len(robots), dtype=bool),
-                               robots[:, 3:3 + p])
-    n_lm = len(behaviour.LANDMARKS)
-    l_range, l_bearing = np.zeros(n_lm), np.zeros(n_lm)
-    l_valid = np.zeros(n_lm, dtype=bool)
-    for row in lms:
-        k = int(row[2])
-        if 0 <= k < n_lm:
-            l_range[k], l_bearing[k], l_valid[k] = row[0], row[1], True
-    heading = quaternion_to_yaw(imu.orientation.z, imu.orientation.w)
-    time = stamp_seconds(imu.header.stamp.sec, imu.header.stamp.nanosec)
-    return Observation(neighbours, l_range, l_bearing, l_valid, heading, time)
+    p, n_lm, g = len(behaviour.PAYLOAD), len(behaviour.LANDMARKS), len(rabs)
+    robots = [rab[rab[:, 2] == ROBOT] for rab in rabs]
+    m = max(1, max(len(r) for r in robots))
+    range_, bearing = np.zeros((g, m)), np.zeros((g, m))
+    valid, payload = np.zeros((g, m), dtype=bool), np.zeros((g, m, p))
+    l_range, l_bearing = np.zeros((g, n_lm)), np.zeros((g, n_lm))
+    l_valid = np.zeros((g, n_lm), dtype=bool)
+    for k, (rab, rows) in enumerate(zip(rabs, robots)):
+        c = len(rows)
+        range_[k, :c], bearing[k, :c], valid[k, :c] = rows[:, 0], rows[:, 1], True
+        payload[k, :c] = rows[:, 3:3 + p]
+        for row in rab[rab[:, 2] != ROBOT]:
+            j = int(row[2])
+            if 0 <= j < n_lm:
+                l_range[k, j], l_bearing[k, j], l_valid[k, j] = row[0], row[1], True
+    z, w, sec, nanosec = (np.array(c) for c in zip(*compasses))
+    neighbours = DenseReadings(range_, bearing, valid, payload)
+    return Observation(neighbours, l_range, l_bearing, l_valid, quaternion_to_yaw(z, w),
+                       stamp_seconds(sec, nanosec))

@@ -10,10 +10,16 @@ behaviour through the core (`robot_step`: behaviour, posture law, wheel limits) 
 It reads the sim time from the compass stamp. It knows nothing global: no other robot's topics,
 no ground truth. If its sensing goes stale (parameter stale_after, wall clock) it publishes a
 zero velocity once.
+
+Several robot nodes in one process (robot_group) share a StepBatch: the robots whose readings
+of a step are in are evaluated in one vectorised robot_step (as the batch engine does), each
+row from that robot's own readings only, so every robot gets the command it would compute alone.
 """
 
 import sys
 import time
+
+import numpy as np
 
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
@@ -30,13 +36,49 @@ from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
 
 
+class StepBatch:
+    """The robots of one process whose step is ready, evaluated together."""
+
+    def __init__(self):
+        self.robots = 0           # robot nodes sharing this batch
+        self.ready = []           # (node, rab, compass) whose readings are in
+        self.waiting = set()      # the nodes in ready
+        self.last_reading = 0.0   # time.monotonic() of the last reading (the loop watches it)
+
+    def add(self, node, rab, compass):
+        """A robot's readings of a step are in; evaluate once every robot's are."""
+        if node in self.waiting:        # its next step already (realtime mode)
+            self.flush()
+        self.ready.append((node, rab, compass))
+        self.waiting.add(node)
+        if len(self.ready) >= self.robots:
+            self.flush()
+
+    def flush(self):
+        """Evaluate the ready robots (one robot_step per distinct parameter set) and reply."""
+        ready, self.ready = self.ready, []
+        self.waiting = set()
+        while ready:
+            params = ready[0][0].params
+            same = [r for r in ready if r[0].params == params]
+            ready = [r for r in ready if r[0].params != params]
+            nodes = [node for node, _, _ in same]
+            obs = convert.observations([rab for _, rab, _ in same],
+                                       [compass for _, _, compass in same], nodes[0].behaviour)
+            memory = np.stack([node.memory for node in nodes])
+            v, omega, payload, memory = behaviours.robot_step(obs, memory, params)
+            for k, node in enumerate(nodes):
+                node.reply(v[k], omega[k], payload[k], memory[k])
+
+
 class RobotNode(Node):
     """A swarm robot running one behaviour on what its own sensors report."""
 
-    def __init__(self, namespace=None, lean=False, **kwargs):
+    def __init__(self, namespace=None, lean=False, batch=None, **kwargs):
         """
         :param namespace: e.g. '/robot_3' (None: from the command line remapping)
         :param lean: no parameter services and no rosout (halves memory in big swarms)
+        :param batch: the StepBatch shared with the process's other robots (None: its own)
         :param kwargs: passed to rclpy's Node (context, parameter_overrides, ...)
         """
         super().__init__('robot', namespace=namespace, start_parameter_services=not lean,
@@ -47,8 +89,10 @@ class RobotNode(Node):
         self.columns = convert.rab_columns(self.behaviour)
         self.memory = behaviours.initial_memory(self.params.behaviour, ())
         self.rab = None
-        self.imu = None
+        self.compass = None
         self.pending = None
+        self.batch = StepBatch() if batch is None else batch
+        self.batch.robots += 1
         self.last_sensing = time.monotonic()
         self.stopped = True
         self.steps = 0
@@ -62,6 +106,7 @@ class RobotNode(Node):
 
     def on_rab(self, msg):
         """Store this step's RAB readings."""
+        self.batch.last_reading = time.monotonic()
         try:
             self.rab = convert.untable(msg, self.columns)
         except ValueError as err:
@@ -72,16 +117,21 @@ class RobotNode(Node):
 
     def on_imu(self, msg):
         """Store this step's compass reading."""
-        self.imu = msg
+        self.batch.last_reading = time.monotonic()
+        self.compass = convert.compass_reading(msg)
         self.try_step()
 
     def try_step(self):
-        """Run one control iteration once both readings of the step are in."""
-        if self.rab is None or self.imu is None:
+        """Hand the step to the batch once both readings of the step are in."""
+        if self.rab is None or self.compass is None:
             return
-        obs = convert.observation(self.rab, self.imu, self.behaviour)
-        self.rab = self.imu = None
-        v, omega, payload, self.memory = behaviours.robot_step(obs, self.memory, self.params)
+        rab, compass = self.rab, self.compass
+        self.rab = self.compass = None
+        self.batch.add(self, rab, compass)
+
+    def reply(self, v, omega, payload, memory):
+        """Publish the command (and broadcast) the behaviour computed for this robot."""
+        self.memory = memory
         twist = Twist()
         twist.linear.x = float(v)
         twist.angular.z = float(omega)

@@ -1,7 +1,8 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Several robot nodes in one process, on one executor (what the spawner starts).
+Several robot nodes in one process, on one executor (what the spawner starts). They share a
+StepBatch: the robots whose step is ready are evaluated in one vectorised call.
 
     python -m swarm_polar.nodes.robot_group --indices 0,1,2 [--lean] --ros-args --params-file F
 """
@@ -11,7 +12,7 @@ import sys
 
 from rclpy.utilities import remove_ros_args
 
-from swarm_polar.nodes.robot import RobotNode
+from swarm_polar.nodes.robot import RobotNode, StepBatch
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.sim.scenarios import robot_name
 
@@ -34,8 +35,11 @@ def main(argv=None):
                         help='no parameter services, no rosout (less memory)')
     args = parser.parse_args(remove_ros_args(argv)[1:])
     die_with_parent()
-    return run_nodes(lambda: [RobotNode(namespace='/' + robot_name(i), lean=args.lean)
-                              for i in args.indices], args=argv, label='robot_group')
+    batch = StepBatch()
+    return run_nodes(lambda: [RobotNode(namespace='/' + robot_name(i), lean=args.lean,
+                                        batch=batch)
+                              for i in args.indices], args=argv, label='robot_group',
+                     batch=batch)
 
 
 if __name__ == '__main__':

@@ -5,11 +5,15 @@
 import ctypes
 import signal
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
 from swarm_polar.core.errors import SwarmPolarError
+
+
+BATCH_IDLE = 0.005   # s without a reading after which a partial StepBatch is evaluated
 
 
 def make_executor():
@@ -30,7 +34,7 @@ def die_with_parent():
         pass
 
 
-def run_nodes(build, args=None, until=None, label='swarm_polar'):
+def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
 
@@ -41,6 +45,9 @@ def run_nodes(build, args=None, until=None, label='swarm_polar'):
     :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
     :param args: command line (with --ros-args ...)
     :param until: optional callable() -> bool; spinning stops when it returns True
+    :param batch: optional StepBatch of the process's robots: it evaluates them when every
+        robot's step is in; when some wait and no reading came for BATCH_IDLE, it evaluates
+        those (a robot of the process failed, or realtime mode)
     :returns: exit status: 0, or 2 for bad parameters
     """
     rclpy.init(args=args)
@@ -57,7 +64,12 @@ def run_nodes(build, args=None, until=None, label='swarm_polar'):
     status = 0
     try:
         while rclpy.ok() and not (until is not None and until()):
-            executor.spin_once(timeout_sec=0.1)
+            if batch is not None and batch.ready:
+                executor.spin_once(timeout_sec=BATCH_IDLE)
+                if time.monotonic() - batch.last_reading > BATCH_IDLE:
+                    batch.flush()               # no reading for a while: evaluate who is ready
+            else:
+                executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass   # Ctrl-C is how a node is stopped (as in the Jazzy demos): status 0
     finally:
