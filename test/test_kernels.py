@@ -83,3 +83,24 @@ def test_select_and_first_with_equal_the_numpy_readings():
         assert np.array_equal(found, r_found) and found.any()
         assert (~found).any() == math.isfinite(radius)
         assert np.array_equal(index[found], r_index[found])
+
+
+@pytest.mark.parametrize('behaviour', ['aggregation', 'rendezvous'])
+def test_crowded_large_swarm_switches_to_all_pairs_with_the_same_result(monkeypatch, behaviour):
+    # 450 robots (above DENSE_MAX: the cKDTree path) in a 12 x 12 m square with a 5 m radius:
+    # the busiest robot senses most of the swarm, so the engine goes all pairs after one step.
+    p = SwarmParams(behaviour=behaviour, robots=450, iterations=120, workspace=12.0,
+                    sensing_radius=5.0)
+    calls = []
+    select = kernels.select
+    monkeypatch.setattr(kernels, 'select', lambda *a: calls.append(1) or select(*a))
+    finals = []
+    for available in (True, False):
+        monkeypatch.setattr(kernels, 'AVAILABLE', available)
+        engine = BatchEngine(p, seeds=[0, 1])
+        assert not engine.sensing.dense
+        engine.run(failures={30: [5, 6]})
+        assert engine.sensing.crowded
+        finals.append(engine.poses.copy())
+    assert 100 < len(calls) < 120          # all steps but the first and the recheck at 100
+    assert np.array_equal(finals[0], finals[1])

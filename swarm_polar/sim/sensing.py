@@ -29,6 +29,9 @@ from swarm_polar.sim import kernels
 from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
 DENSE_MAX = 400  # all-pairs up to this many robots (or with an infinite radius)
+CROWDED = 0.25   # a tree step whose busiest robot senses this fraction of N: go all pairs
+RECHECK = 100    # steps between tree steps that check whether the swarm is still crowded
+TREE_SLACK = 1e-9  # the tree query reaches this much further; the exact test is ours
 
 
 class GeometryReadings(Readings):
@@ -158,7 +161,9 @@ def _neighbours_tree(xy, radius):
     b, n, _ = xy.shape
     lists = []
     for k in range(b):
-        pairs = cKDTree(xy[k]).query_pairs(radius, output_type='ndarray')
+        # A little further than the radius, then the same exact test as all pairs (the tree's
+        # own rounding must not drop a pair that the all-pairs path keeps).
+        pairs = cKDTree(xy[k]).query_pairs(radius * (1.0 + TREE_SLACK), output_type='ndarray')
         i = np.concatenate([pairs[:, 0], pairs[:, 1]])
         j = np.concatenate([pairs[:, 1], pairs[:, 0]])
         order = np.lexsort((j, i))
@@ -201,6 +206,8 @@ class SensingModel:
         radius = params.sensing_radius
         self.dense = math.isinf(radius) or params.robots <= DENSE_MAX
         self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
+        self.crowded = False     # (sparse) the last tree step found crowding: use all pairs
+        self.steps = 0
 
     def _draw(self, kind, shape):
         """Per-swarm noise of one kind, each swarm from its own stream: (B, *shape)."""
@@ -230,6 +237,7 @@ class SensingModel:
             dx, dy, neighbour, valid = _neighbours_dense(xy)
         else:
             dx, dy, neighbour, valid = _neighbours_tree(xy, p.sensing_radius)
+            self.crowded = neighbour.shape[-1] >= CROWDED * p.robots
         range_ = distance(dx, dy)
         if not math.isinf(p.sensing_radius):
             valid = valid & (range_ <= p.sensing_radius)
@@ -239,6 +247,14 @@ class SensingModel:
             else:
                 valid = valid & alive[np.arange(len(alive))[:, None, None], neighbour]
         return dx, dy, neighbour, valid, range_
+
+    def _all_pairs(self):
+        """Whether this step takes the lazy all-pairs kernels (else numpy, or the tree)."""
+        if self.dense:
+            return self.fast
+        self.steps += 1
+        return (kernels.AVAILABLE and self.crowded and not self.noisy
+                and self.steps % RECHECK != 0)
 
     def sense(self, poses, payload, alive, time):
         """
@@ -252,7 +268,7 @@ class SensingModel:
         p = self.params
         xy = poses[..., :2]
         theta = poses[..., 2]
-        if self.fast and not self.noisy:
+        if self._all_pairs() and not self.noisy:
             readings = GeometryReadings(None, None, theta, None, None, None, payload, None,
                                         xy=xy, lazy=(p.sensing_radius, alive))
         else:
