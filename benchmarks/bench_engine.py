@@ -7,13 +7,16 @@ Cases (issue 2): N = 100 with 32 seeds batched (all pairs), N = 1000 and N = 10,
 sensing radius (cKDTree); for N > 100 the workspace grows to keep 100 robots per 80 x 80 m.
 Run: .venv/bin/python benchmarks/bench_engine.py [--iterations 2000] [--quick] [--only N]
 The all-pairs cases also run with the numba kernels switched off (numpy only), in the same run,
-and print the ratio.
+and print the ratio. Each case runs --repeat times (default 3; the machine is shared and noisy)
+and prints the median; the kernels are loaded once before timing (about 0.5 s a process).
 """
 
 import argparse
 import math
 import sys
 import time
+
+import numpy as np
 
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.machine import describe
@@ -47,7 +50,13 @@ def main():
     parser.add_argument('--iterations', type=int, default=2000)
     parser.add_argument('--quick', action='store_true', help='200 iterations per case')
     parser.add_argument('--only', type=int, metavar='N', help='only the cases with N robots')
+    parser.add_argument('--repeat', type=int, default=3, help='runs per case (median)')
     args = parser.parse_args()
+    if kernels.AVAILABLE:     # load the compiled kernels before anything is timed
+        kernels.select(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool))
+        kernels.dense_sensing(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool))
+        kernels.first_with(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool),
+                           np.zeros((1, 2)), np.zeros((1, 2)))
     iterations = 200 if args.quick else args.iterations
     print(describe())
     print(f'iterations per run: {iterations}')
@@ -61,14 +70,17 @@ def main():
     for behaviour, n, seeds, radius in rows:
         if args.only and n != args.only:
             continue
-        rate, chunks, wall = case(behaviour, n, seeds, radius, iterations)
+        runs = sorted((case(behaviour, n, seeds, radius, iterations)
+                       for _ in range(args.repeat)), key=lambda r: r[0])
+        rate, chunks, wall = runs[len(runs) // 2]
         target = TARGETS[n]
         ok &= rate >= target
         print(f'{behaviour:<12}{n:>7}{seeds:>6}{radius:>8}{rate:>16,.0f}{target:>12,}'
               f'{wall:>8.1f}  {chunks[0][1]:,.0f} -> {chunks[-1][1]:,.0f}', flush=True)
         if kernels.AVAILABLE and (n <= 400 or math.isinf(radius)):
             kernels.AVAILABLE = False
-            slow, _, _ = case(behaviour, n, seeds, radius, iterations)
+            slow = sorted(case(behaviour, n, seeds, radius, iterations)[0]
+                          for _ in range(args.repeat))[args.repeat // 2]
             kernels.AVAILABLE = True
             print(f'{"  numpy only":<33}{slow:>16,.0f}   (kernels x{rate / slow:.2f})',
                   flush=True)

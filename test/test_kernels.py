@@ -102,5 +102,5 @@ def test_crowded_large_swarm_switches_to_all_pairs_with_the_same_result(monkeypa
         engine.run(failures={30: [5, 6]})
         assert engine.sensing.crowded
         finals.append(engine.poses.copy())
-    assert 100 < len(calls) < 120          # all steps but the first and the recheck at 100
+    assert len(calls) == 119               # every step after the first (a tree step)
     assert np.array_equal(finals[0], finals[1])

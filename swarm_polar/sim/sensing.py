@@ -30,7 +30,7 @@ from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
 DENSE_MAX = 400  # all-pairs up to this many robots (or with an infinite radius)
 CROWDED = 0.25   # a tree step whose busiest robot senses this fraction of N: go all pairs
-RECHECK = 100    # steps between tree steps that check whether the swarm is still crowded
+RECHECK = 100    # steps between checks (neighbour counts from the tree) of the crowding
 TREE_SLACK = 1e-9  # the tree query reaches this much further; the exact test is ours
 
 
@@ -248,13 +248,26 @@ class SensingModel:
                 valid = valid & alive[np.arange(len(alive))[:, None, None], neighbour]
         return dx, dy, neighbour, valid, range_
 
-    def _all_pairs(self):
-        """Whether this step takes the lazy all-pairs kernels (else numpy, or the tree)."""
+    def _all_pairs(self, xy):
+        """
+        Whether this step takes the lazy all-pairs kernels (else numpy, or the tree).
+
+        Only speed depends on it: both paths keep the same readings. A crowded sparse swarm is
+        rechecked every RECHECK steps by counting the neighbours of up to 200 robots.
+        """
         if self.dense:
             return self.fast
+        if not (kernels.AVAILABLE and self.crowded and not self.noisy):
+            return False
         self.steps += 1
-        return (kernels.AVAILABLE and self.crowded and not self.noisy
-                and self.steps % RECHECK != 0)
+        if self.steps % RECHECK == 0:
+            n = xy.shape[1]
+            sample = np.linspace(0, n - 1, min(n, 200)).astype(int)
+            busiest = max(cKDTree(pos).query_ball_point(pos[sample], self.params.sensing_radius,
+                                                        return_length=True).max() - 1
+                          for pos in xy)
+            self.crowded = busiest >= CROWDED * n
+        return self.crowded
 
     def sense(self, poses, payload, alive, time):
         """
@@ -268,7 +281,7 @@ class SensingModel:
         p = self.params
         xy = poses[..., :2]
         theta = poses[..., 2]
-        if self._all_pairs() and not self.noisy:
+        if self._all_pairs(xy):
             readings = GeometryReadings(None, None, theta, None, None, None, payload, None,
                                         xy=xy, lazy=(p.sensing_radius, alive))
         else:
