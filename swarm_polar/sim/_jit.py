@@ -19,28 +19,13 @@ def dense_sensing(xy, radius, alive, range_, valid, near, far, seen):
         for i in range(n):
             xi = xy[k, i, 0]
             yi = xy[k, i, 1]
-            best = np.inf
-            worst = -np.inf
-            near_j = 0
-            far_j = 0
             for j in range(n):
                 ddx = xy[k, j, 0] - xi
                 ddy = xy[k, j, 1] - yi
                 d = np.sqrt(ddx * ddx + ddy * ddy)
-                ok = (j != i) & (d <= radius) & alive[k, j]
                 range_[k, i, j] = d
-                valid[k, i, j] = ok
-                d_near = d if ok else np.inf        # selects, not branches on a random mask
-                d_far = d if ok else -1.0
-                if d_near < best:
-                    best = d_near
-                    near_j = j
-                if d_far > worst:
-                    worst = d_far
-                    far_j = j
-            near[k, i] = near_j
-            far[k, i] = far_j
-            seen[k, i] = worst >= 0.0
+                valid[k, i, j] = (j != i) & (d <= radius) & alive[k, j]
+    nearest_farthest(range_, valid, near, far, seen)
 
 
 @numba.njit(parallel=True, **JIT)

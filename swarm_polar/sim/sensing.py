@@ -255,9 +255,11 @@ class SensingModel:
         Only speed depends on it: both paths keep the same readings. A crowded sparse swarm is
         rechecked every RECHECK steps by counting the neighbours of up to 200 robots.
         """
+        if self.noisy:       # noise and dropout change the readings: they need the arrays
+            return False
         if self.dense:
             return self.fast
-        if not (kernels.AVAILABLE and self.crowded and not self.noisy):
+        if not (kernels.AVAILABLE and self.crowded):
             return False
         self.steps += 1
         if self.steps % RECHECK == 0:
