@@ -125,6 +125,9 @@ class Swarm:
 
 def run(args):
     """Run the swarm; returns the exit status."""
+    # Ctrl-C / SIGINT always stops the swarm, even when the spawner was started from a
+    # non-interactive shell in the background (which starts it with SIGINT ignored).
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
                                                                        RobotParams))
     record = None

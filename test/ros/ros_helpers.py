@@ -18,6 +18,21 @@ def new_domain():
     return 1 + (os.getpid() * 7 + next(_DOMAINS)) % 100
 
 
+def reap(proc):
+    """Kill a process and its descendants if still running (what a failed test leaves)."""
+    import psutil
+    try:
+        family = psutil.Process(proc.pid).children(recursive=True)
+    except psutil.NoSuchProcess:
+        return
+    for p in [psutil.Process(proc.pid), *family]:
+        try:
+            p.kill()
+        except psutil.NoSuchProcess:
+            pass
+    proc.wait(timeout=10)
+
+
 def spawn(env, *args, timeout=180, json_path=None):
     """Run scripts/spawn_swarm.py to completion; returns (CompletedProcess, summary or None)."""
     cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), *args]

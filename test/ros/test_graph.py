@@ -9,7 +9,7 @@ import time
 import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
-from ros_helpers import ROOT
+from ros_helpers import reap, ROOT
 
 N = 3
 ROBOT_TOPICS_IN = {'rab': 'std_msgs/msg/Float64MultiArray', 'imu': 'sensor_msgs/msg/Imu'}
@@ -83,4 +83,7 @@ def test_topic_names_types_and_counts(ros_env):
         node.destroy_node()
         rclpy.shutdown(context=ctx)
         proc.send_signal(2)
-        proc.wait(timeout=20)
+        try:
+            proc.wait(timeout=20)
+        finally:
+            reap(proc)

@@ -17,7 +17,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
-from ros_helpers import batch, new_domain, ROOT, spawn
+from ros_helpers import batch, new_domain, reap, ROOT, spawn
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
@@ -103,18 +103,21 @@ def test_ctrl_c_stops_every_process_within_seconds(ros_env):
                    '--robots', '6', '--processes', '3', '--iterations', '1000000', '--quiet']
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
-    probe = ClockProbe()
     try:
-        assert probe.wait_for(2.0)
+        probe = ClockProbe()
+        try:
+            assert probe.wait_for(2.0)
+        finally:
+            probe.close()
+        children = _descendants(proc)
+        assert len(children) >= 4               # world + 3 robot processes
+        start = time.monotonic()
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=15) == 130
+        assert not _gone(children, timeout=5)
+        assert time.monotonic() - start < 12
     finally:
-        probe.close()
-    children = _descendants(proc)
-    assert len(children) >= 4               # world + 3 robot processes
-    start = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    assert proc.wait(timeout=15) == 130
-    assert not _gone(children, timeout=5)
-    assert time.monotonic() - start < 12
+        reap(proc)
 
 
 def test_two_swarms_at_once_do_not_see_each_other(tmp_path, ros_env):

@@ -14,7 +14,7 @@ import psutil
 import pytest
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
-from ros_helpers import ROOT, spawn
+from ros_helpers import reap, ROOT, spawn
 from test_processes import ClockProbe
 
 from swarm_polar.core import metrics
@@ -218,7 +218,10 @@ def _run_and_signal(tmp_path, ros_env, sig):
     finally:
         probe.close()
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
+        try:
+            proc.wait(timeout=30)
+        finally:
+            reap(proc)
     return path, t_signal, rate
 
 
