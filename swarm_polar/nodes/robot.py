@@ -41,30 +41,26 @@ class StepBatch:
 
     def __init__(self):
         self.robots = 0           # robot nodes sharing this batch
-        self.ready = []           # (node, rab, compass) whose readings are in
-        self.waiting = set()      # the nodes in ready
+        self.ready = {}           # node -> (rab, compass): the robots whose readings are in
         self.last_reading = 0.0   # time.monotonic() of the last reading (the loop watches it)
 
     def add(self, node, rab, compass):
         """A robot's readings of a step are in; evaluate once every robot's are."""
-        if node in self.waiting:        # its next step already (realtime mode)
+        if node in self.ready:          # its next step already (realtime mode)
             self.flush()
-        self.ready.append((node, rab, compass))
-        self.waiting.add(node)
+        self.ready[node] = (rab, compass)
         if len(self.ready) >= self.robots:
             self.flush()
 
     def flush(self):
         """Evaluate the ready robots (one robot_step per distinct parameter set) and reply."""
-        ready, self.ready = self.ready, []
-        self.waiting = set()
+        ready, self.ready = self.ready, {}
         while ready:
-            params = ready[0][0].params
-            same = [r for r in ready if r[0].params == params]
-            ready = [r for r in ready if r[0].params != params]
-            nodes = [node for node, _, _ in same]
-            obs = convert.observations([rab for _, rab, _ in same],
-                                       [compass for _, _, compass in same], nodes[0].behaviour)
+            params = next(iter(ready)).params
+            nodes = [node for node in ready if node.params == params]
+            same = [ready.pop(node) for node in nodes]
+            obs = convert.observations([rab for rab, _ in same],
+                                       [compass for _, compass in same], nodes[0].behaviour)
             memory = np.stack([node.memory for node in nodes])
             v, omega, payload, memory = behaviours.robot_step(obs, memory, params)
             for k, node in enumerate(nodes):

@@ -112,8 +112,8 @@ class Progress:
             elapsed = wallclock.perf_counter() - self.start
             print(f'[{elapsed:7.1f} s] {text}', file=sys.stderr, flush=True)
 
-    def runner(self, label, work):
-        """A progress(done, total) callback for one run of `work` robot-steps per step."""
+    def runner(self, label):
+        """A progress(done, total) callback for one run (None when there is no terminal)."""
         if self.quiet or not sys.stderr.isatty():
             return None
         from tqdm import tqdm
@@ -150,7 +150,7 @@ def aggregation(plan, progress):
         p = base_params('aggregation', n, plan.iterations)
         every = SERIES_EVERY if n == series_n else 0
         doc, engine, _, trace = run_batch(p, plan.seeds, trace_every=every,
-                                          progress=progress.runner(f'aggregation N={n}', n))
+                                          progress=progress.runner(f'aggregation N={n}'))
         tables['aggregation'] += _seed_rows(doc, robots=n)
         for k, seed in enumerate(plan.seeds):
             ini = metrics.average_distances(engine.initial[k, :, :2])
@@ -188,7 +188,7 @@ def rendezvous(plan, progress):
         progress.stage(f'rendezvous N = {n} x {len(plan.seeds)} seeds')
         p = base_params('rendezvous', n, plan.iterations)
         doc, engine, trackers, _ = run_batch(p, plan.seeds,
-                                             progress=progress.runner(f'rendezvous N={n}', n))
+                                             progress=progress.runner(f'rendezvous N={n}'))
         tables['rendezvous'] += _seed_rows(doc, robots=n)
         tracker = trackers[0]
         for k, seed in enumerate(plan.seeds):
@@ -215,7 +215,7 @@ def flocking(plan, progress):
                                 feedforward=law == 'feedforward')
                 doc, engine, trackers, trace = run_batch(
                     p, plan.seeds, trace_every=SERIES_EVERY,
-                    progress=progress.runner(f'flocking {trajectory} N={n}', n))
+                    progress=progress.runner(f'flocking {trajectory} N={n}'))
                 keys = {'trajectory': trajectory, 'robots': n, 'law': law}
                 tables['flocking'] += _seed_rows(doc, **keys)
                 tracker = trackers[0]
@@ -266,7 +266,7 @@ def sensitivity(plan, progress):
                 for value in values:
                     p = base_params(behaviour, n, plan.iterations, **{name: value})
                     doc, *_ = run_batch(p, plan.sens_seeds,
-                                        progress=progress.runner(f'{name}={value}', n))
+                                        progress=progress.runner(f'{name}={value}'))
                     rows += _sens_row(doc, p, parameter=name, value=value)
     return {'sensitivity': rows}
 
@@ -295,7 +295,7 @@ def robustness(plan, progress):
             engine = BatchEngine(p, seeds=plan.sens_seeds)
             trackers = trackers_for(p, engine)
             engine.run(trackers=trackers, failures=failures,
-                       progress=progress.runner(f'{kind}={level}', n))
+                       progress=progress.runner(f'{kind}={level}'))
             timing = trackers[0].summary() if trackers else [{} for _ in plan.sens_seeds]
             for k, seed in enumerate(plan.sens_seeds):
                 alive = engine.alive[k]
@@ -328,7 +328,7 @@ def scalability(plan, progress):
             engine.step()        # untimed: the first step loads the compiled kernels
             start = wallclock.perf_counter()
             steps = 1
-            report = progress.runner(f'{behaviour} N={n}', n)
+            report = progress.runner(f'{behaviour} N={n}')
             while steps < p.iterations:
                 engine.step()
                 steps += 1

@@ -36,6 +36,7 @@ def run(out, seeds=20, quick=False, ros=False, force=False, quiet=False, studies
     """Run the plan; returns (path of REPORT.md, tables as read back, figure names)."""
     out = prepare(out, force)
     plan = experiments.make_plan(seeds, quick)
+    ros_runs = None
     if ros:
         from swarm_polar.paper import ros_runs
         ros_runs.check_available()
@@ -47,8 +48,7 @@ def run(out, seeds=20, quick=False, ros=False, force=False, quiet=False, studies
         experiments.write_tables(out / 'data', tables)
     note = ('Not run: `swarm-polar paper --ros` runs it (needs ROS 2 Jazzy rclpy; '
             'about a minute per run).')
-    if ros:
-        from swarm_polar.paper import ros_runs
+    if ros_runs is not None:
         tables.update(ros_runs.ros_subset(plan, out / 'ros', progress))
         experiments.write_tables(out / 'data', tables)
     wall = wallclock.perf_counter() - start
