@@ -1,7 +1,9 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Message <-> numpy conversions. The only module that reads or writes message fields.
+Message <-> numpy conversions: what the fields of each message mean. With wire.py (the same
+messages as serialized bytes, for the hot per-robot topics) the only code that reads or writes
+message fields.
 
 Flat std_msgs/Float64MultiArray messages carry tables: dim[0] is the row axis (label 'rows',
 size M), dim[1] the columns (label = the column names joined by ',', size C). `.data` is filled
@@ -34,15 +36,26 @@ def table(values, columns, rows_label='rows'):
 
 def untable(msg, columns=None):
     """(M, C) array of a table message; checks the column count (and names if given)."""
-    dims = msg.layout.dim
+    data = np.frombuffer(msg.data, dtype=np.float64) if len(msg.data) else np.zeros(0)
+    return table_values([(d.label, d.size, d.stride) for d in msg.layout.dim], data, columns)
+
+
+def table_values(dims, data, columns=None):
+    """
+    (M, C) array of a table's data, checked against its dimensions.
+
+    :param dims: [(label, size, stride)] of the message's layout
+    :param data: its float64 data (1-D)
+    :param columns: expected column names (their count is checked), or None
+    :raises ValueError: not a 2-D table, wrong column count, or size mismatch
+    """
     if len(dims) != 2:
         msg_ = f'expected a 2-D table, got {len(dims)} dimensions'
         raise ValueError(msg_)
-    m, c = dims[0].size, dims[1].size
+    m, c = dims[0][1], dims[1][1]
     if columns is not None and c != len(columns):
         msg_ = f'expected {len(columns)} columns, got {c}'
         raise ValueError(msg_)
-    data = np.frombuffer(msg.data, dtype=np.float64) if len(msg.data) else np.zeros(0)
     if data.size != m * c:
         msg_ = f'table of {m} x {c} has {data.size} values'
         raise ValueError(msg_)
@@ -57,11 +70,6 @@ def vector(values):
                                           stride=len(values))]
     msg.data = array('d', values.tobytes())
     return msg
-
-
-def unvector(msg):
-    """1-D array of a vector message."""
-    return np.frombuffer(msg.data, dtype=np.float64) if len(msg.data) else np.zeros(0)
 
 
 def rab_columns(behaviour):

@@ -31,6 +31,7 @@ from swarm_polar.core import behaviours
 from swarm_polar.core.params import RobotParams, SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
+from swarm_polar.nodes import wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
@@ -40,7 +41,7 @@ class StepBatch:
     """The robots of one process whose step is ready, evaluated together."""
 
     def __init__(self):
-        self.robots = 0           # robot nodes sharing this batch
+        self.members = []         # robot nodes sharing this batch
         self.ready = {}           # node -> (rab, compass): the robots whose readings are in
         self.last_reading = 0.0   # time.monotonic() of the last reading (the loop watches it)
 
@@ -49,8 +50,15 @@ class StepBatch:
         if node in self.ready:          # its next step already (realtime mode)
             self.flush()
         self.ready[node] = (rab, compass)
-        if len(self.ready) >= self.robots:
+        if len(self.ready) >= len(self.members):
             self.flush()
+
+    def on_timer(self):
+        """The process's watchdog: every member retries its reply, checks its sensing."""
+        if not self.members or not self.members[0].context.ok():   # shutting down
+            return
+        for node in self.members:
+            node.watch()
 
     def flush(self):
         """Evaluate the ready robots (one robot_step per distinct parameter set) and reply."""
@@ -88,33 +96,43 @@ class RobotNode(Node):
         self.compass = None
         self.pending = None
         self.batch = StepBatch() if batch is None else batch
-        self.batch.robots += 1
+        self.batch.members.append(self)
         self.last_sensing = time.monotonic()
         self.stopped = True
         self.steps = 0
-        self.create_subscription(Float64MultiArray, 'rab', self.on_rab, QOS)
-        self.create_subscription(Imu, 'imu', self.on_imu, QOS)
+        # Readings come in and commands go out as CDR bytes (wire.py: ~3x cheaper).
+        self.create_subscription(Float64MultiArray, 'rab', self.on_rab, QOS, raw=True)
+        self.create_subscription(Imu, 'imu', self.on_imu, QOS, raw=True)
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QOS)
+        self.twist_wire = wire.TwistEncoder()
         self.broadcast_pub = None
         if self.behaviour.PAYLOAD:
             self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
-        self.create_timer(min(0.02, self.robot_params.stale_after / 4), self.on_timer)
+            self.payload_wire = wire.vector_encoder()
+        if len(self.batch.members) == 1:   # one watchdog timer per process, not per robot
+            self.create_timer(min(0.02, self.robot_params.stale_after / 4),
+                              self.batch.on_timer)
 
-    def on_rab(self, msg):
-        """Store this step's RAB readings."""
+    def on_rab(self, data):
+        """Store this step's RAB readings (a serialized table)."""
         self.batch.last_reading = time.monotonic()
         try:
-            self.rab = convert.untable(msg, self.columns)
+            self.rab = wire.decode_table(data, self.columns)
         except ValueError as err:
             self.get_logger().warning(f'malformed rab message ignored: {err}',
                                       throttle_duration_sec=5.0)
             return
         self.try_step()
 
-    def on_imu(self, msg):
-        """Store this step's compass reading."""
+    def on_imu(self, data):
+        """Store this step's compass reading (a serialized Imu)."""
         self.batch.last_reading = time.monotonic()
-        self.compass = convert.compass_reading(msg)
+        try:
+            self.compass = wire.decode_compass(data)
+        except ValueError as err:
+            self.get_logger().warning(f'malformed imu message ignored: {err}',
+                                      throttle_duration_sec=5.0)
+            return
         self.try_step()
 
     def try_step(self):
@@ -128,10 +146,8 @@ class RobotNode(Node):
     def reply(self, v, omega, payload, memory):
         """Publish the command (and broadcast) the behaviour computed for this robot."""
         self.memory = memory
-        twist = Twist()
-        twist.linear.x = float(v)
-        twist.angular.z = float(omega)
-        reply = (convert.vector(payload) if self.broadcast_pub else None, twist)
+        reply = (self.payload_wire.encode(payload) if self.broadcast_pub else None,
+                 self.twist_wire.encode(float(v), float(omega)))
         self.last_sensing = time.monotonic()
         self.steps += 1
         self.stopped = False
@@ -152,15 +168,13 @@ class RobotNode(Node):
             self.broadcast_pub.publish(payload)
         self.cmd_pub.publish(twist)
 
-    def on_timer(self):
+    def watch(self):
         """Retry a pending reply; stop when sensing is stale."""
-        if not self.context.ok():   # timers can still fire while the process shuts down
-            return
         self.flush()
         stale = time.monotonic() - self.last_sensing > self.robot_params.stale_after
         if stale and not self.stopped:
             self.stopped = True
-            self.cmd_pub.publish(Twist())
+            self.cmd_pub.publish(self.twist_wire.encode(0.0, 0.0))
             self.get_logger().info('sensing stale: stopped')
 
 

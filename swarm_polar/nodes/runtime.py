@@ -9,6 +9,7 @@ import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
 
 from swarm_polar.core.errors import SwarmPolarError
 
@@ -38,9 +39,10 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
 
-    rclpy's own SIGINT/SIGTERM handlers shut the context down; spinning in spin_once slices
-    notices it. (With rclpy 7.1.6, the EventsExecutor's spin() and spin_until_future_complete()
-    delivered no subscription callbacks from other processes here, nor let signals through.)
+    SIGINT and SIGTERM only set a flag that the loop checks between spin_once slices (rclpy's
+    own handlers raise KeyboardInterrupt inside whatever callback is running, which the
+    EventsExecutor logs as a fatal error). (With rclpy 7.1.6, the EventsExecutor's spin()
+    delivered no subscription callbacks from other processes here and kept a core busy.)
 
     :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
     :param args: command line (with --ros-args ...)
@@ -50,7 +52,10 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
         those (a robot of the process failed, or realtime mode)
     :returns: exit status: 0, or 2 for bad parameters
     """
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
     nodes = []
     try:
         nodes = build()
@@ -63,7 +68,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
         executor.add_node(node)
     status = 0
     try:
-        while rclpy.ok() and not (until is not None and until()):
+        while rclpy.ok() and not stop and not (until is not None and until()):
             if batch is not None and batch.ready:
                 executor.spin_once(timeout_sec=BATCH_IDLE)
                 if time.monotonic() - batch.last_reading > BATCH_IDLE:

@@ -44,6 +44,7 @@ from swarm_polar.core.params import SwarmParams, WorldParams
 from swarm_polar.core.timebase import step_stamp
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
+from swarm_polar.nodes import wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.sim import scenarios
 from swarm_polar.sim.scenarios import robot_name
@@ -77,6 +78,8 @@ class WorldNode(Node):
         self.next_payload = np.full((n, self.n_payload), np.nan)
         self.got_cmd = np.zeros(n, dtype=bool)
         self.got_payload = np.zeros(n, dtype=bool)
+        self.answers = 0       # distinct answers (cmd_vel, broadcast) of this step so far
+        self.expected = 0      # answers that complete the step
         self.last_heard = np.zeros(n)
         self.rejected = 0
         self.step_index = 0
@@ -98,12 +101,17 @@ class WorldNode(Node):
             self.rab_pubs.append(self.create_publisher(Float64MultiArray, f'{name}/rab', QOS))
             self.imu_pubs.append(self.create_publisher(Imu, f'{name}/imu', QOS))
             self.cmd_subs.append(self.create_subscription(
-                Twist, f'{name}/cmd_vel', lambda msg, i=i: self.on_cmd(i, msg), QOS))
+                Twist, f'{name}/cmd_vel', lambda data, i=i: self.on_cmd(i, data), QOS,
+                raw=True))
             if self.n_payload:
                 self.payload_subs.append(self.create_subscription(
                     Float64MultiArray, f'{name}/broadcast',
-                    lambda msg, i=i: self.on_payload(i, msg), QOS))
-        self.imu_msgs = [Imu() for _ in range(n)]
+                    lambda data, i=i: self.on_payload(i, data), QOS, raw=True))
+        # The per-robot messages go out and come in as CDR bytes (wire.py: ~3x cheaper).
+        self.rab_wire = wire.table_encoder(self.columns)
+        self.compass_wire = wire.CompassEncoder()
+        self.poses_wire = wire.table_encoder(POSE_COLUMNS, 'robots')
+        self.commands_wire = wire.table_encoder(COMMAND_COLUMNS, 'robots')
         self.timer = self.create_timer(0.02, self.on_timer)
         self.realtime_timer = None
         self.tick_times = []
@@ -176,32 +184,41 @@ class WorldNode(Node):
             self.realtime_timer = self.create_timer(period, self.on_realtime_tick)
 
     # -- replies ----------------------------------------------------------------------------
-    def on_cmd(self, i, msg):
-        """A robot's velocity command for the current step."""
+    def on_cmd(self, i, data):
+        """A robot's velocity command (serialized Twist) for the current step."""
         if self.state != 'running' or not self.alive[0, i]:
             return
-        v, omega = msg.linear.x, msg.angular.z
+        try:
+            v, omega = wire.decode_twist(data)
+        except ValueError as err:
+            self.reject(i, 'cmd_vel', f'{err} (robot stands still this step)')
+            v = omega = 0.0
         if not (math.isfinite(v) and math.isfinite(omega)):
             self.reject(i, 'cmd_vel', 'non-finite velocity (robot stands still this step)')
             v = omega = 0.0
         self.command[i] = (v, omega)
+        self.answers += not self.got_cmd[i]
         self.got_cmd[i] = True
         self.last_heard[i] = time.monotonic()
-        if self.world_params.mode == 'lockstep':
+        if self.world_params.mode == 'lockstep' and self.answers >= self.expected:
             self.maybe_advance()
 
-    def on_payload(self, i, msg):
-        """A robot's broadcast payload for the current step."""
+    def on_payload(self, i, data):
+        """A robot's broadcast payload (serialized Float64MultiArray) for the current step."""
         if self.state != 'running' or not self.alive[0, i]:
             return
-        payload = convert.unvector(msg)
+        try:
+            payload = wire.decode_array(data, 'broadcast')[1]
+        except ValueError:
+            payload = np.zeros(0)
         if len(payload) != self.n_payload or not np.all(np.isfinite(payload)):
             self.reject(i, 'broadcast', f'expected {self.n_payload} finite values '
                         '(nothing is broadcast this step)')
             payload = np.full(self.n_payload, np.nan)
         self.next_payload[i] = payload
+        self.answers += not self.got_payload[i]
         self.got_payload[i] = True
-        if self.world_params.mode == 'lockstep':
+        if self.world_params.mode == 'lockstep' and self.answers >= self.expected:
             self.maybe_advance()
 
     def answered(self):
@@ -212,7 +229,8 @@ class WorldNode(Node):
         return ok
 
     def maybe_advance(self):
-        """Lockstep: integrate as soon as every live robot answered."""
+        """Lockstep: integrate as soon as every live robot answered (the answer count only
+        says when to check)."""
         live = self.alive[0]
         if np.all(self.answered()[live]):
             self.advance()
@@ -234,15 +252,19 @@ class WorldNode(Node):
             np.stack([obs.landmark_range[0], obs.landmark_bearing[0],
                       np.broadcast_to(np.arange(n_lm, dtype=float), (n, n_lm))], axis=-1),
             np.full((n, n_lm, self.n_payload), np.nan)], axis=-1)  # (N, L, C)
+        # every robot's rows (neighbours, then beacons) one after the other, and their bounds
+        seen = np.concatenate([valid, obs.landmark_valid[0]], axis=1)
+        rows = np.concatenate([robots, lm], axis=1)[seen]
+        bounds = np.concatenate([[0], np.cumsum(seen.sum(axis=1))])
         stamp = step_stamp(self.step_index, p.t_s)
         self.got_cmd[:] = False
         self.got_payload[:] = False
+        live = np.flatnonzero(self.alive[0])
+        self.answers, self.expected = 0, len(live) * (2 if self.n_payload else 1)
         self.sent_at = time.monotonic()
-        for i in np.flatnonzero(self.alive[0]):
-            rows = np.concatenate([robots[i][valid[i]], lm[i][obs.landmark_valid[0, i]]])
-            self.imu_pubs[i].publish(convert.fill_imu(self.imu_msgs[i], self.poses[0, i, 2],
-                                                      stamp))
-            self.rab_pubs[i].publish(convert.table(rows, self.columns))
+        for i in live:
+            self.imu_pubs[i].publish(self.compass_wire.encode(self.poses[0, i, 2], stamp))
+            self.rab_pubs[i].publish(self.rab_wire.encode(rows[bounds[i]:bounds[i + 1]]))
 
     def advance(self):
         """Apply the commands, integrate one step, publish the new state."""
@@ -266,9 +288,9 @@ class WorldNode(Node):
         clock = ClockMsg()
         clock.clock.sec, clock.clock.nanosec = step_stamp(self.step_index, self.params.t_s)
         self.clock_pub.publish(clock)
-        self.poses_pub.publish(convert.table(self.poses[0], POSE_COLUMNS, 'robots'))
+        self.poses_pub.publish(self.poses_wire.encode(self.poses[0]))
         if commands:
-            self.commands_pub.publish(convert.table(self.applied, COMMAND_COLUMNS, 'robots'))
+            self.commands_pub.publish(self.commands_wire.encode(self.applied))
 
     def on_realtime_tick(self):
         """Realtime: integrate with the latest commands, then sense the next step."""

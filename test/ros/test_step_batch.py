@@ -46,12 +46,12 @@ def test_a_batch_gives_each_robot_what_it_computes_alone(behaviour):
     for rab, compass in data:
         robot = FakeRobot(params)
         batch = StepBatch()
-        batch.robots = 1
+        batch.members = [robot]
         batch.add(robot, rab, compass)            # a batch of one evaluates at once
         alone.append(robot.replies[0])
     robots = [FakeRobot(params) for _ in data]
     batch = StepBatch()
-    batch.robots = len(robots)
+    batch.members = list(robots)
     for robot, (rab, compass) in zip(robots[:-1], data[:-1]):
         batch.add(robot, rab, compass)
     assert all(not r.replies for r in robots)      # waits for the last robot
@@ -69,7 +69,7 @@ def test_partial_flush_and_a_robot_ahead():
     g = np.random.default_rng(3)
     robots = [FakeRobot(params) for _ in range(3)]
     batch = StepBatch()
-    batch.robots = 3
+    batch.members = list(robots)
     first = readings('aggregation', g, 4)
     batch.add(robots[0], *first)
     batch.add(robots[1], *readings('aggregation', g, 4))

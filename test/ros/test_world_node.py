@@ -14,6 +14,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
@@ -52,8 +53,12 @@ class FakeRobot(Node):
                                  lambda m: self.events.append(json.loads(m.data)), EVENTS_QOS)
 
     def on_rab(self, msg):
-        v, w = self.commands[min(self.steps, len(self.commands) - 1)]
+        command = self.commands[min(self.steps, len(self.commands) - 1)]
         self.steps += 1
+        if isinstance(command, bytes):
+            self.pub.publish(command)   # not a Twist (e.g. truncated CDR)
+            return
+        v, w = command
         if v is None:
             return          # stay silent: miss the deadline
         t = Twist()
@@ -69,17 +74,22 @@ def _world(ctx, **params):
 
 
 def test_world_rejects_non_finite_commands_and_applies_wheel_limits(ctx):
-    fake = FakeRobot(ctx, [(math.nan, 0.0), (math.inf, 1.0), (100.0, 0.0), (0.5, 0.2)])
+    truncated = serialize_message(Twist())[:20]
+    fake = FakeRobot(ctx, [(math.nan, 0.0), (math.inf, 1.0), truncated, (100.0, 0.0),
+                           (0.5, 0.2)])
     world = _world(ctx)
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(world)
     ex.add_node(fake)
-    # The NaN and inf answers are rejected: the robot stands still those steps, is not failed.
+    # The NaN, inf and malformed answers are rejected: the robot stands still those steps,
+    # is not failed.
     assert _spin(ex, lambda: world.state == 'finished', timeout=30)
-    assert world.rejected == 2 and world.alive.all()
+    assert world.rejected == 3 and world.alive.all()
     assert np.all(np.isfinite(world.poses))
-    kinds = [e['event'] for e in fake.events]
-    assert kinds.count('rejected') == 2
+    rejected = [e for e in fake.events if e['event'] == 'rejected']
+    assert [e['step'] for e in rejected] == [0, 1, 2]
+    assert 'malformed Twist' in rejected[2]['reason']
+    assert np.array_equal(world.applied[0], [0.5, 0.2])   # the last, good answer was applied
     # 100 m/s is cut to the wheel limit (v_max = 1.025 m/s).
     assert np.abs(world.applied[:, 0]).max() <= world.params.v_max + 1e-12
     ex.shutdown()
@@ -119,7 +129,13 @@ def test_robot_stops_when_sensing_goes_stale(ctx):
     assert _spin(ex, lambda: rab.get_subscription_count() and robot.cmd_pub
                  .get_subscription_count(), timeout=10)
     rows = np.array([[5.0, 0.5, convert.ROBOT]])   # one neighbour 5 m away, ahead-left
-    rab.publish(convert.table(rows, convert.RAB_COLUMNS))
+    good = serialize_message(convert.table(rows, convert.RAB_COLUMNS))
+    rab.publish(good[:-12])                         # malformed: ignored, no answer
+    rab.publish(serialize_message(convert.table(rows[:, :2], convert.RAB_COLUMNS[:2])))
+    imu.publish(b'\x00\x01\x00\x00\x07')            # not an Imu: ignored
+    _spin(ex, lambda: False, timeout=0.5)
+    assert not got and robot.rab is None and robot.compass is None
+    rab.publish(good)
     imu.publish(convert.fill_imu(Imu(), 0.0, (0, 0)))
     assert _spin(ex, lambda: len(got) >= 1, timeout=10)
     assert got[0].linear.x > 0          # drives towards the centroid

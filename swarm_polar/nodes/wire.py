@@ -1,0 +1,181 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The hot per-robot messages as serialized CDR bytes, for publishers and raw subscriptions.
+
+Building an rclpy message object and letting rclpy serialize it costs ~40 us a message here,
+taking one from a subscription and deserializing it ~45-70 us (sensor_msgs/Imu is nested, with
+three covariance arrays); publishing ready bytes costs ~15 us and taking raw bytes ~20 us
+(benchmarks/bench_wire.py). With 2N sensing messages and N commands a step, that difference is
+most of a lockstep step's cost, so the world and the robots exchange bytes:
+
+- encoders start from a message serialized by rclpy itself (a template) and overwrite the
+  numbers at offsets found by reading the template with mcap_ros2's CDR reader; a table's
+  header (dimensions, labels, sequence lengths, padding) is written once per row count with
+  mcap_ros2's CDR writer and cached;
+- decoders read with the same CDR reader (which follows the encapsulation's byte order and
+  CDR alignment) and take float64 arrays with numpy.frombuffer.
+
+test/test_wire.py holds every encoder to rclpy's serialize_message and every decoder to
+deserialize_message, byte for byte and value for value. The field semantics are convert.py's.
+"""
+
+import struct
+from io import BytesIO
+
+import numpy as np
+from geometry_msgs.msg import Twist
+from mcap_ros2._cdr import CdrReader, CdrWriter
+from rclpy.serialization import serialize_message
+from sensor_msgs.msg import Imu
+
+from swarm_polar.core.angles import yaw_to_quaternion
+from swarm_polar.nodes.convert import fill_imu, table_values
+
+MALFORMED = (struct.error, RuntimeError, UnicodeDecodeError, ValueError, IndexError)
+
+
+def _reader(data, what):
+    """A CdrReader over data; ValueError for anything that is not CDR."""
+    try:
+        return CdrReader(bytes(data))
+    except MALFORMED as err:
+        raise ValueError(f'malformed {what}: {err}') from None
+
+
+def _little_endian_template(msg):
+    """rclpy's serialization of msg, which the encoders patch in little-endian order."""
+    data = serialize_message(msg)
+    if not CdrReader(data).little_endian:   # pragma: no cover - every supported host is LE
+        raise RuntimeError('swarm_polar.nodes.wire expects little-endian CDR')
+    return data
+
+
+class ArrayEncoder:
+    """
+    std_msgs/Float64MultiArray of a fixed layout as bytes: one label per dimension, sizes from
+    the array's shape, strides the products of the trailing sizes, data_offset 0 (the layout of
+    convert.table and convert.vector).
+    """
+
+    def __init__(self, labels):
+        self.labels = tuple(labels)
+        self.headers = {}   # shape -> bytes before the first value
+
+    def header(self, shape):
+        """Everything before the data of an array of this shape (mcap_ros2's CdrWriter)."""
+        head = self.headers.get(shape)
+        if head is None:
+            buf = BytesIO()
+            writer = CdrWriter(buf)
+            writer.write_uint32(len(self.labels))
+            for k, label in enumerate(self.labels):
+                writer.write_string(label)
+                writer.write_uint32(shape[k])
+                writer.write_uint32(int(np.prod(shape[k:])))
+            writer.write_uint32(0)   # layout.data_offset
+            writer.write_uint32(int(np.prod(shape)))
+            # The writer pads to the float64 alignment (rclpy pads an empty sequence too).
+            writer.write_float64(0.0)
+            head = self.headers[shape] = buf.getvalue()[:-8]
+        return head
+
+    def encode(self, values):
+        """Bytes of the float array (its shape must have one entry per label)."""
+        values = np.ascontiguousarray(values, dtype='<f8')
+        return self.header(values.shape) + values.tobytes()
+
+
+def table_encoder(columns, rows_label='rows'):
+    """Encoder of (M, C) tables with these column names (convert.table's layout)."""
+    return ArrayEncoder((rows_label, ','.join(columns)))
+
+
+def vector_encoder():
+    """Encoder of 1-D payload vectors (convert.vector's layout)."""
+    return ArrayEncoder(('payload',))
+
+
+def decode_array(data, what='Float64MultiArray'):
+    """(dims, values) of a serialized Float64MultiArray: [(label, size, stride)], float64[]."""
+    reader = _reader(data, what)
+    try:
+        dims = [(reader.string(), reader.uint32(), reader.uint32())
+                for _ in range(reader.sequence_length())]
+        reader.uint32()   # layout.data_offset
+        n = reader.sequence_length()
+        if n == 0:
+            return dims, np.zeros(0)
+        reader.float64()   # aligns to the first value
+        start = reader.offset - 8
+        dtype = '<f8' if reader.little_endian else '>f8'
+        return dims, np.frombuffer(reader.data, dtype=dtype, count=n, offset=start)
+    except MALFORMED as err:
+        raise ValueError(f'malformed {what}: {err}') from None
+
+
+def decode_table(data, columns=None):
+    """(M, C) array of a serialized table (convert.table_values checks it); ValueError if bad."""
+    return table_values(*decode_array(data), columns)
+
+
+class CompassEncoder:
+    """sensor_msgs/Imu compass messages (convert.fill_imu's fields) as bytes."""
+
+    def __init__(self):
+        template = _little_endian_template(fill_imu(Imu(), 0.0, (0, 0)))
+        reader = CdrReader(template)
+        self.stamp_at = reader.offset
+        reader.int32()
+        reader.uint32()
+        reader.string()   # header.frame_id
+        reader.float64()
+        self.zw_at = reader.offset + 8   # orientation x, y, then z, w
+        self.template = bytearray(template)
+
+    def encode(self, theta, stamp):
+        """Bytes of the compass reading of heading theta at stamp (sec, nanosec)."""
+        z, w = yaw_to_quaternion(theta)
+        buf = self.template
+        struct.pack_into('<iI', buf, self.stamp_at, *stamp)
+        struct.pack_into('<dd', buf, self.zw_at, z, w)
+        return bytes(buf)
+
+
+def decode_compass(data):
+    """(z, w, sec, nanosec) of a serialized Imu: what convert.compass_reading keeps."""
+    reader = _reader(data, 'Imu')
+    try:
+        sec, nanosec = reader.int32(), reader.uint32()
+        reader.string()
+        reader.float64()
+        reader.float64()
+        return reader.float64(), reader.float64(), sec, nanosec
+    except MALFORMED as err:
+        raise ValueError(f'malformed Imu: {err}') from None
+
+
+class TwistEncoder:
+    """geometry_msgs/Twist (linear.x, angular.z) as bytes."""
+
+    def __init__(self):
+        template = _little_endian_template(Twist())
+        self.at = CdrReader(template).offset   # linear x, y, z, angular x, y, z
+        self.template = bytearray(template)
+
+    def encode(self, v, omega):
+        """Bytes of the Twist with linear.x = v and angular.z = omega."""
+        buf = self.template
+        struct.pack_into('<d', buf, self.at, v)
+        struct.pack_into('<d', buf, self.at + 40, omega)
+        return bytes(buf)
+
+
+def decode_twist(data):
+    """(linear.x, angular.z) of a serialized Twist."""
+    reader = _reader(data, 'Twist')
+    try:
+        values = [reader.float64() for _ in range(6)]
+    except MALFORMED as err:
+        raise ValueError(f'malformed Twist: {err}') from None
+    return values[0], values[5]

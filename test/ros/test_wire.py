@@ -1,0 +1,93 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""wire.py's bytes against rclpy's own serializer and deserializer."""
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import Twist
+from rclpy.serialization import deserialize_message, serialize_message
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray
+
+from swarm_polar.nodes import convert, wire
+
+COLUMN_SETS = [convert.RAB_COLUMNS, convert.RAB_COLUMNS + ('rank', 'heading', 'v_ref', 'w_ref'),
+               ('x', 'y', 'theta'), ('v', 'omega')]
+
+
+def _fields(msg):
+    """Every field of a Float64MultiArray, comparable with ==."""
+    return ([(d.label, d.size, d.stride) for d in msg.layout.dim], msg.layout.data_offset,
+            np.asarray(msg.data).tobytes())
+
+
+@pytest.mark.parametrize('columns', COLUMN_SETS)
+def test_tables_read_back_by_rclpy_as_convert_writes_them(columns):
+    g = np.random.default_rng(len(columns))
+    encoder = wire.table_encoder(columns, 'robots')
+    for m in (0, 1, 2, 3, 7, 100, 2):            # 2 again: from the header cache
+        values = g.normal(size=(m, len(columns))) * 10.0 ** g.integers(-3, 4)
+        ours = encoder.encode(values)
+        reference = convert.table(values, columns, 'robots')
+        assert len(ours) == len(serialize_message(reference))
+        assert _fields(deserialize_message(ours, Float64MultiArray)) == _fields(reference)
+        # and the decoder reads rclpy's bytes (uninitialised padding and all)
+        back = wire.decode_table(serialize_message(reference), columns)
+        assert back.shape == (m, len(columns)) and np.array_equal(back, values)
+
+
+def test_payload_vectors_and_arrays():
+    g = np.random.default_rng(5)
+    encoder = wire.vector_encoder()
+    for n in (0, 1, 4):
+        values = g.normal(size=n)
+        ours = encoder.encode(values)
+        reference = convert.vector(values)
+        assert _fields(deserialize_message(ours, Float64MultiArray)) == _fields(reference)
+        dims, back = wire.decode_array(serialize_message(reference))
+        assert dims == [('payload', n, n)] and np.array_equal(back, values)
+
+
+def test_compass_matches_fill_imu_and_compass_reading():
+    g = np.random.default_rng(6)
+    encoder = wire.CompassEncoder()
+    for theta in np.concatenate([g.uniform(-7, 7, 50), [0.0, np.pi, -np.pi]]):
+        stamp = (int(g.integers(0, 2 ** 31)), int(g.integers(0, 10 ** 9)))
+        reference = convert.fill_imu(Imu(), theta, stamp)
+        ours = deserialize_message(encoder.encode(theta, stamp), Imu)
+        assert ours == reference           # every field, covariance markers included
+    # the decoder follows the frame_id's length (CDR alignment shifts the orientation)
+    for frame in ('', 'a', 'robot_7', 'base_link_of_robot_1234'):
+        imu = convert.fill_imu(Imu(), 1.25, (3, 4))
+        imu.header.frame_id = frame
+        imu.orientation.x, imu.orientation.y = 0.5, -0.5
+        assert wire.decode_compass(serialize_message(imu)) == convert.compass_reading(imu)
+
+
+def test_twist_round_trip():
+    encoder = wire.TwistEncoder()
+    for v, omega in ((0.0, 0.0), (0.3, -1.2), (-1e-300, 1e300), (np.nan, np.inf)):
+        reference = Twist()
+        reference.linear.x, reference.angular.z = v, omega
+        ours = deserialize_message(encoder.encode(v, omega), Twist)
+        assert np.array_equal([ours.linear.x, ours.angular.z], [v, omega], equal_nan=True)
+        assert (ours.linear.y, ours.linear.z, ours.angular.x, ours.angular.y) == (0, 0, 0, 0)
+        other = Twist()
+        other.linear.x, other.linear.y, other.angular.x, other.angular.z = v, 7.0, 8.0, omega
+        assert np.array_equal(wire.decode_twist(serialize_message(other)), [v, omega],
+                              equal_nan=True)
+
+
+def test_malformed_bytes_are_value_errors():
+    table = serialize_message(convert.table(np.ones((3, 3)), convert.RAB_COLUMNS))
+    for bad in (b'', b'\x00\x01', table[:30], table[:-8]):
+        with pytest.raises(ValueError):
+            wire.decode_table(bad, convert.RAB_COLUMNS)
+    with pytest.raises(ValueError, match='expected 4 columns, got 3'):
+        wire.decode_table(table, convert.RAB_COLUMNS + ('rank',))
+    imu = serialize_message(convert.fill_imu(Imu(), 0.0, (0, 0)))
+    for bad in (b'\x00\x01\x00\x00\x07', imu[:40]):
+        with pytest.raises(ValueError, match='malformed Imu'):
+            wire.decode_compass(bad)
+    with pytest.raises(ValueError, match='malformed Twist'):
+        wire.decode_twist(serialize_message(Twist())[:20])
