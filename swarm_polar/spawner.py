@@ -28,6 +28,35 @@ from swarm_polar.run_options import add_run_options, params_from_args, positive_
 STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
 
 
+# Many processes (participants) on one host: UDPv4 only (Fast DDS's shared-memory port locks
+# fail at that scale here), and discovery announcements to every local participant port, not
+# only to the first 4 (Fast DDS's default initial peers range; with ROS_AUTOMATIC_DISCOVERY_RANGE
+# =LOCALHOST there is no multicast, and participants beyond the 4th never met the world).
+MANY_PROCESSES = 16
+PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
+MANY_PROCESSES_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>swarm_polar_udp</transport_id>
+        <type>UDPv4</type>
+        <maxInitialPeersRange>120</maxInitialPeersRange>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="swarm_polar_many_processes" is_default_profile="true">
+      <rtps>
+        <userTransports>
+          <transport_id>swarm_polar_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+  </profiles>
+</dds>
+"""
+
+
 def default_processes(robots):
     """A few processes: one per core, and no more than the robots."""
     return max(1, min(robots, os.cpu_count() or 1))
@@ -154,11 +183,14 @@ def run(args):
     elif 'ROS_DOMAIN_ID' not in env and args.with_world:
         env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 101))
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    if processes > 16:
-        env.setdefault('FASTDDS_BUILTIN_TRANSPORTS', 'UDPv4')   # SHM locks fail at scale
+    tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
+    if processes > MANY_PROCESSES and not ({PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE',
+                                            'FASTDDS_BUILTIN_TRANSPORTS'} & set(env)):
+        env[PROFILES_ENV] = os.path.join(tmp.name, 'fastdds_many_processes.xml')
+        with open(env[PROFILES_ENV], 'w') as stream:
+            stream.write(MANY_PROCESSES_PROFILE)
     from swarm_polar.nodes.params import overrides_yaml
 
-    tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
     params_path = os.path.join(tmp.name, 'params.yaml')
     with open(params_path, 'w') as stream:
         stream.write(overrides_yaml(params, world_params, robot_params))
@@ -172,7 +204,7 @@ def run(args):
             f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
             f'{", with world" if args.with_world else ""}')
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
-                                           'FASTDDS_BUILTIN_TRANSPORTS') if k in env})
+                                           PROFILES_ENV) if k in env})
     from swarm_polar.nodes.monitor import Monitor
 
     swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes,

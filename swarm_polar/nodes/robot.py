@@ -110,7 +110,7 @@ class RobotNode(Node):
             self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
             self.payload_wire = wire.vector_encoder()
         if len(self.batch.members) == 1:   # one watchdog timer per process, not per robot
-            self.create_timer(min(0.02, self.robot_params.stale_after / 4),
+            self.create_timer(min(0.25, self.robot_params.stale_after / 4),
                               self.batch.on_timer)
 
     def on_rab(self, data):

@@ -41,8 +41,9 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
 
     SIGINT and SIGTERM only set a flag that the loop checks between spin_once slices (rclpy's
     own handlers raise KeyboardInterrupt inside whatever callback is running, which the
-    EventsExecutor logs as a fatal error). (With rclpy 7.1.6, the EventsExecutor's spin()
-    delivered no subscription callbacks from other processes here and kept a core busy.)
+    EventsExecutor logs as a fatal error); a second signal has its default effect. (With
+    rclpy 7.1.6 the EventsExecutor's spin() delivered no subscription callbacks from other
+    processes here, ran no timers and kept a core busy; spin_once works.)
 
     :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
     :param args: command line (with --ros-args ...)
@@ -54,8 +55,14 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = []
+
+    def on_signal(signum, frame):
+        stop.append(signum)
+        for sig in (signal.SIGINT, signal.SIGTERM):   # a second signal: the default action
+            signal.signal(sig, signal.SIG_DFL)        # (if the DDS teardown hangs)
+
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda signum, frame: stop.append(signum))
+        signal.signal(sig, on_signal)
     nodes = []
     try:
         nodes = build()

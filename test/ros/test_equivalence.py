@@ -7,6 +7,7 @@ import pytest
 
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
+from swarm_polar.spawner import MANY_PROCESSES
 
 from ros_helpers import batch, ROOT, spawn
 
@@ -19,8 +20,23 @@ CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yam
 @pytest.mark.parametrize('config, processes', CASES)
 def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, processes):
     config, *extra = config.split()
+    ros, ref = _both(tmp_path, ros_env, config, processes, 10, *extra)
+    if 'rendezvous' in config:
+        for key in ('rendezvous_time', 'arrival_spread'):
+            assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]
+
+
+def test_one_process_per_robot_beyond_the_many_processes_threshold(tmp_path, ros_env):
+    # More processes than spawner.MANY_PROCESSES: the spawner's Fast DDS profile (UDPv4,
+    # announcements to every local participant port) must let every robot meet the world.
+    n = 2 * MANY_PROCESSES
+    _both(tmp_path, ros_env, 'aggregation.yaml', n, n, '--iterations', '300')
+
+
+def _both(tmp_path, ros_env, config, processes, robots, *extra):
+    """Run config both ways, assert the final postures agree; return (ros, batch) summaries."""
     path = ROOT / 'config' / config
-    options = ['--robots', '10', '--seed', '3', *extra]
+    options = ['--robots', str(robots), '--seed', '3', *extra]
     r, ros = spawn(ros_env, '--params-file', str(path), '--with-world', '--processes',
                    str(processes), '--quiet', *options, json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]
@@ -29,7 +45,7 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
     assert ros['parameters'] == ref['parameters']
     final_ros = np.array(ros['runs'][0]['final_postures'])
     final_batch = np.array(ref['runs'][0]['final_postures'])
-    assert final_ros.shape == (10, 3)
+    assert final_ros.shape == (robots, 3)
     assert np.abs(final_ros[:, :2] - final_batch[:, :2]).max() <= 1e-9
     dtheta = np.angle(np.exp(1j * (final_ros[:, 2] - final_batch[:, 2])))
     assert np.abs(dtheta).max() <= 1e-9
@@ -39,6 +55,4 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
     initial = scenarios.initial_postures(params, params.seed)
     moved = np.linalg.norm(final_ros[:, :2] - initial[:, :2], axis=1)
     assert np.median(moved) > 5.0
-    if 'rendezvous' in config:
-        for key in ('rendezvous_time', 'arrival_spread'):
-            assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]
+    return ros, ref
