@@ -64,7 +64,10 @@ def test_engine_with_and_without_kernels_is_bit_identical(monkeypatch, behaviour
     assert np.abs(finals[0] - BatchEngine(p, seeds=range(3)).poses).max() > 1.0   # it moved
 
 
-def test_select_and_first_with_equal_the_numpy_readings():
+@pytest.mark.parametrize('grid', [False, True])
+def test_select_and_first_with_equal_the_numpy_readings(monkeypatch, grid):
+    if grid:        # cell lists for a finite radius even at this size
+        monkeypatch.setattr(kernels, 'GRID_MIN', 0)
     g = np.random.default_rng(5)
     xy = np.round(g.uniform(0.0, 30.0, size=(4, 60, 2)), 1)    # a coarse grid: many ties
     alive = g.random((4, 60)) > 0.1
@@ -85,22 +88,25 @@ def test_select_and_first_with_equal_the_numpy_readings():
         assert np.array_equal(index[found], r_index[found])
 
 
-@pytest.mark.parametrize('behaviour', ['aggregation', 'rendezvous'])
-def test_crowded_large_swarm_switches_to_all_pairs_with_the_same_result(monkeypatch, behaviour):
-    # 450 robots (above DENSE_MAX: the cKDTree path) in a 12 x 12 m square with a 5 m radius:
-    # the busiest robot senses most of the swarm, so the engine goes all pairs after one step.
-    p = SwarmParams(behaviour=behaviour, robots=450, iterations=120, workspace=12.0,
+@pytest.mark.parametrize('behaviour', ['aggregation', 'rendezvous', 'flocking'])
+@pytest.mark.parametrize('workspace', [12.0, 60.0])
+def test_large_swarm_cell_lists_equal_the_tree(monkeypatch, behaviour, workspace):
+    # 450 robots (above DENSE_MAX) with a 5 m radius, crowded (12 x 12 m: the busiest robot
+    # senses most of the swarm) or sparse (60 x 60 m): the kernels' cell lists, every step,
+    # give bit for bit what the cKDTree path gives.
+    p = SwarmParams(behaviour=behaviour, robots=450, iterations=120, workspace=workspace,
                     sensing_radius=5.0)
     calls = []
-    select = kernels.select
+    select, first_with = kernels.select, kernels.first_with
     monkeypatch.setattr(kernels, 'select', lambda *a: calls.append(1) or select(*a))
+    monkeypatch.setattr(kernels, 'first_with', lambda *a: calls.append(1) or first_with(*a))
     finals = []
     for available in (True, False):
         monkeypatch.setattr(kernels, 'AVAILABLE', available)
         engine = BatchEngine(p, seeds=[0, 1])
         assert not engine.sensing.dense
         engine.run(failures={30: [5, 6]})
-        assert engine.sensing.crowded
         finals.append(engine.poses.copy())
-    assert len(calls) == 119               # every step after the first (a tree step)
+    assert len(calls) >= 119               # every step (flocking: all but the first)
     assert np.array_equal(finals[0], finals[1])
+    assert np.abs(finals[0] - BatchEngine(p, seeds=[0, 1]).poses).max() > 1.0   # it moved

@@ -99,3 +99,98 @@ def nearest_farthest(range_, valid, near, far, seen):
                         far[k, i] = j
                     any_valid = True
             seen[k, i] = any_valid
+
+
+# -- cell lists: the same choices as the all-pairs kernels, for a finite radius ---------------
+# Robots are binned into square cells of side >= radius (a little more, as the tree query
+# reaches a little further), so every robot within the radius of i lies in the 3 x 3 cells
+# around i's. Candidates come in cell order, not index order, so ties are broken explicitly
+# towards the lowest index, which is what the index-order scan of the all-pairs kernels keeps.
+
+@numba.njit(**JIT)
+def _grid(x, y, cell, max_cells):
+    """Cell lists of one swarm: (order, start, nx, ny, x0, y0, cell)."""
+    n = x.shape[0]
+    x0, x1, y0, y1 = x.min(), x.max(), y.min(), y.max()
+    while ((x1 - x0) / cell + 1.0) * ((y1 - y0) / cell + 1.0) > max_cells:
+        cell *= 2.0                      # a far-flung robot: fewer, larger cells
+    nx = int((x1 - x0) / cell) + 1
+    ny = int((y1 - y0) / cell) + 1
+    key = np.empty(n, dtype=np.intp)
+    start = np.zeros(nx * ny + 1, dtype=np.intp)
+    for j in range(n):
+        key[j] = min(int((x[j] - x0) / cell), nx - 1) * ny + min(int((y[j] - y0) / cell),
+                                                                 ny - 1)
+        start[key[j] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.intp)
+    for j in range(n):
+        order[fill[key[j]]] = j
+        fill[key[j]] += 1
+    return order, start, nx, ny, x0, y0, cell
+
+
+@numba.njit(parallel=True, **JIT)
+def select_grid(xy, radius, cell, alive, near, far, seen):
+    b, n = xy.shape[0], xy.shape[1]
+    for k in range(b):
+        x = xy[k, :, 0].copy()
+        y = xy[k, :, 1].copy()
+        order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+        for i in numba.prange(n):
+            xi = x[i]
+            yi = y[i]
+            ci = min(int((xi - x0) / size), nx - 1)
+            cj = min(int((yi - y0) / size), ny - 1)
+            best = np.inf
+            worst = -1.0
+            near_j = n
+            far_j = n
+            for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+                for c in range(max(cj - 1, 0), min(cj + 2, ny)):
+                    q = a * ny + c
+                    for s in range(start[q], start[q + 1]):
+                        j = order[s]
+                        ddx = x[j] - xi
+                        ddy = y[j] - yi
+                        d = np.sqrt(ddx * ddx + ddy * ddy)
+                        if j != i and d <= radius and alive[k, j]:
+                            if d < best or (d == best and j < near_j):
+                                best = d
+                                near_j = j
+                            if d > worst or (d == worst and j < far_j):
+                                worst = d
+                                far_j = j
+            seen[k, i] = near_j < n
+            near[k, i] = near_j if near_j < n else 0
+            far[k, i] = far_j if far_j < n else 0
+
+
+@numba.njit(parallel=True, **JIT)
+def first_with_grid(xy, radius, cell, alive, column, value, index, found):
+    b, n = xy.shape[0], xy.shape[1]
+    for k in range(b):
+        x = xy[k, :, 0].copy()
+        y = xy[k, :, 1].copy()
+        order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+        for i in numba.prange(n):
+            xi = x[i]
+            yi = y[i]
+            ci = min(int((xi - x0) / size), nx - 1)
+            cj = min(int((yi - y0) / size), ny - 1)
+            first = n
+            for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+                for c in range(max(cj - 1, 0), min(cj + 2, ny)):
+                    q = a * ny + c
+                    for s in range(start[q], start[q + 1]):
+                        j = order[s]
+                        if j < first and column[k, j] == value[k, i] and j != i \
+                                and alive[k, j]:
+                            ddx = x[j] - xi
+                            ddy = y[j] - yi
+                            if np.sqrt(ddx * ddx + ddy * ddy) <= radius:
+                                first = j
+            found[k, i] = first < n
+            index[k, i] = first if first < n else 0

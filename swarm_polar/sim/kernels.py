@@ -13,11 +13,14 @@ of a 10-robot swarm) use numpy too, so they never pay for importing numba.
 """
 
 import importlib.util
+import math
 
 import numpy as np
 
 AVAILABLE = importlib.util.find_spec('numba') is not None    # an accelerator, not a requirement
 MIN_PAIRS = 50_000    # below this many pairs per step numpy is as fast as loading the kernels
+GRID_MIN = 400        # cell lists instead of all pairs above this many robots (finite radius)
+SLACK = 1e-9          # cells are this much wider than the radius (the exact test is d <= r)
 
 
 def worth(swarms, robots):
@@ -51,23 +54,36 @@ def dense_sensing(xy, radius, alive):
     return range_, valid, (near, far, seen)
 
 
+def _gridded(radius, n):
+    """Whether to search cell lists (finite radius, large swarm) rather than all pairs."""
+    return math.isfinite(radius) and n > GRID_MIN
+
+
 def select(xy, radius, alive):
     """
-    (near, far, seen) of every robot over all pairs, without building the pair arrays.
+    (near, far, seen) of every robot, without building the pair arrays.
 
-    The same ranges, masks and choices as dense_sensing (rows run in parallel threads).
+    The same ranges, masks and choices as dense_sensing (rows run in parallel threads): over
+    all pairs, or for a finite radius and more than GRID_MIN robots over the 3 x 3 cells (side
+    just over the radius) around each robot, whose cost grows with the neighbours a robot has,
+    not with N.
     """
     xy = np.ascontiguousarray(xy, dtype=float)
     b, n = xy.shape[:2]
     near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)
     seen = np.empty((b, n), dtype=bool)
-    _jit().select(xy, float(radius), np.ascontiguousarray(alive), near, far, seen)
+    alive = np.ascontiguousarray(alive)
+    if _gridded(radius, n):
+        _jit().select_grid(xy, float(radius), radius * (1.0 + SLACK), alive, near, far, seen)
+    else:
+        _jit().select(xy, float(radius), alive, near, far, seen)
     return near, far, seen
 
 
 def first_with(xy, radius, alive, column, value):
     """
-    Over all pairs: the first valid reading j of robot i with column[b, j] == value[b, i].
+    The first valid reading j of robot i with column[b, j] == value[b, i] (lowest j; all pairs
+    or cell lists as in select).
 
     :param column: (B, N) one payload column of every robot
     :param value: (B, N) the value each robot looks for
@@ -77,8 +93,12 @@ def first_with(xy, radius, alive, column, value):
     b, n = xy.shape[:2]
     index, found = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=bool)
     value = np.ascontiguousarray(np.broadcast_to(value, (b, n)), dtype=float)
-    _jit().first_with(xy, float(radius), np.ascontiguousarray(alive),
-                      np.ascontiguousarray(column), value, index, found)
+    alive, column = np.ascontiguousarray(alive), np.ascontiguousarray(column, dtype=float)
+    if _gridded(radius, n):
+        _jit().first_with_grid(xy, float(radius), radius * (1.0 + SLACK), alive, column, value,
+                               index, found)
+    else:
+        _jit().first_with(xy, float(radius), alive, column, value, index, found)
     return index, found
 
 

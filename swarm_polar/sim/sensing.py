@@ -14,8 +14,9 @@ and the same for beacons within `landmark_range`. The compass reports the headin
 from an Imu quaternion (angles.compass). Failed robots are not sensed. Noise and
 dropout (off by default) come from the run's seeded sensing stream.
 
-Neighbour search: all pairs for small swarms or an infinite radius; a cKDTree for large swarms
-with a finite radius. Readings are padded to the largest neighbour count M of the step.
+Neighbour search: all pairs for small swarms or an infinite radius; for large swarms with a
+finite radius, numba cell lists (kernels.select) or, without numba or with noise, a cKDTree.
+Readings built as arrays are padded to the largest neighbour count M of the step.
 """
 
 import math
@@ -29,9 +30,7 @@ from swarm_polar.sim import kernels
 from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
 DENSE_MAX = 400  # all-pairs up to this many robots (or with an infinite radius)
-CROWDED = 0.25   # a tree step whose busiest robot senses this fraction of N: go all pairs
-RECHECK = 100    # steps between checks (neighbour counts from the tree) of the crowding
-TREE_SLACK = 1e-9  # the tree query reaches this much further; the exact test is ours
+TREE_SLACK = kernels.SLACK  # the tree query reaches this much further; the exact test is ours
 
 
 class GeometryReadings(Readings):
@@ -206,8 +205,6 @@ class SensingModel:
         radius = params.sensing_radius
         self.dense = math.isinf(radius) or params.robots <= DENSE_MAX
         self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
-        self.crowded = False     # (sparse) the last tree step found crowding: use all pairs
-        self.steps = 0
 
     def _draw(self, kind, shape):
         """Per-swarm noise of one kind, each swarm from its own stream: (B, *shape)."""
@@ -237,7 +234,6 @@ class SensingModel:
             dx, dy, neighbour, valid = _neighbours_dense(xy)
         else:
             dx, dy, neighbour, valid = _neighbours_tree(xy, p.sensing_radius)
-            self.crowded = neighbour.shape[-1] >= CROWDED * p.robots
         range_ = distance(dx, dy)
         if not math.isinf(p.sensing_radius):
             valid = valid & (range_ <= p.sensing_radius)
@@ -248,28 +244,16 @@ class SensingModel:
                 valid = valid & alive[np.arange(len(alive))[:, None, None], neighbour]
         return dx, dy, neighbour, valid, range_
 
-    def _all_pairs(self, xy):
+    def _lazy(self):
         """
-        Whether this step takes the lazy all-pairs kernels (else numpy, or the tree).
-
-        Only speed depends on it: both paths keep the same readings. A crowded sparse swarm is
-        rechecked every RECHECK steps by counting the neighbours of up to 200 robots.
+        Whether this step's readings are computed by the numba kernels straight from the
+        positions (all pairs, or cell lists for a large swarm with a finite radius), building
+        the pair arrays only if something asks for them. Only speed depends on it: both paths
+        keep the same readings (test_kernels).
         """
         if self.noisy:       # noise and dropout change the readings: they need the arrays
             return False
-        if self.dense:
-            return self.fast
-        if not (kernels.AVAILABLE and self.crowded):
-            return False
-        self.steps += 1
-        if self.steps % RECHECK == 0:
-            n = xy.shape[1]
-            sample = np.linspace(0, n - 1, min(n, 200)).astype(int)
-            busiest = max(cKDTree(pos).query_ball_point(pos[sample], self.params.sensing_radius,
-                                                        return_length=True).max() - 1
-                          for pos in xy)
-            self.crowded = busiest >= CROWDED * n
-        return self.crowded
+        return self.fast if self.dense else kernels.AVAILABLE
 
     def sense(self, poses, payload, alive, time):
         """
@@ -283,7 +267,7 @@ class SensingModel:
         p = self.params
         xy = poses[..., :2]
         theta = poses[..., 2]
-        if self._all_pairs(xy):
+        if self._lazy():
             readings = GeometryReadings(None, None, theta, None, None, None, payload, None,
                                         xy=xy, lazy=(p.sensing_radius, alive))
         else:
