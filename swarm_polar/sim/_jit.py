@@ -10,6 +10,7 @@ import numba
 import numpy as np
 
 JIT = {'cache': True, 'nogil': True}
+CLEAR = 1e-12   # relative margin: squared ranges this far apart have distinct square roots
 
 
 @numba.njit(**JIT)
@@ -135,10 +136,13 @@ def _grid(x, y, cell, max_cells):
 @numba.njit(parallel=True, **JIT)
 def select_grid(xy, radius, cell, alive, near, far, seen):
     b, n = xy.shape[0], xy.shape[1]
+    inside2 = radius * radius * (1.0 - CLEAR)
     for k in range(b):
         x = xy[k, :, 0].copy()
         y = xy[k, :, 1].copy()
         order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+        xs = x[order]      # positions in cell order: the scans below read them in sequence
+        ys = y[order]
         for i in numba.prange(n):
             xi = x[i]
             yi = y[i]
@@ -148,21 +152,31 @@ def select_grid(xy, radius, cell, alive, near, far, seen):
             worst = -1.0
             near_j = n
             far_j = n
+            # Squared bounds, CLEAR apart from the exact values: a candidate whose squared
+            # range lies strictly inside them is in range and changes neither choice, so it
+            # needs no square root (a crowd's robots mostly do); all others take the exact path.
+            low2 = np.inf
+            high2 = -1.0
             for a in range(max(ci - 1, 0), min(ci + 2, nx)):
                 for c in range(max(cj - 1, 0), min(cj + 2, ny)):
                     q = a * ny + c
                     for s in range(start[q], start[q + 1]):
+                        ddx = xs[s] - xi
+                        ddy = ys[s] - yi
+                        d2 = ddx * ddx + ddy * ddy
+                        if low2 < d2 < high2 and d2 < inside2:
+                            continue
                         j = order[s]
-                        ddx = x[j] - xi
-                        ddy = y[j] - yi
-                        d = np.sqrt(ddx * ddx + ddy * ddy)
+                        d = np.sqrt(d2)
                         if j != i and d <= radius and alive[k, j]:
                             if d < best or (d == best and j < near_j):
                                 best = d
                                 near_j = j
+                                low2 = best * best * (1.0 + CLEAR)
                             if d > worst or (d == worst and j < far_j):
                                 worst = d
                                 far_j = j
+                                high2 = worst * worst * (1.0 - CLEAR)
             seen[k, i] = near_j < n
             near[k, i] = near_j if near_j < n else 0
             far[k, i] = far_j if far_j < n else 0
