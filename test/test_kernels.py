@@ -107,6 +107,29 @@ def test_large_swarm_cell_lists_equal_the_tree(monkeypatch, behaviour, workspace
         assert not engine.sensing.dense
         engine.run(failures={30: [5, 6]})
         finals.append(engine.poses.copy())
-    assert len(calls) >= 119               # every step (flocking: all but the first)
+    assert len(calls) >= 60                # the steps in which some robot moved
     assert np.array_equal(finals[0], finals[1])
     assert np.abs(finals[0] - BatchEngine(p, seeds=[0, 1]).poses).max() > 1.0   # it moved
+
+
+def test_a_swarm_at_rest_is_not_searched_again():
+    p = SwarmParams(behaviour='rendezvous', robots=450, workspace=12.0, sensing_radius=5.0)
+    g = np.random.default_rng(8)
+    poses = np.concatenate([g.uniform(0, 12, (1, 450, 2)), g.uniform(-3, 3, (1, 450, 1))], -1)
+    alive, payload = np.ones((1, 450), dtype=bool), np.zeros((1, 450, 0))
+    model = SensingModel(p, [0], np.zeros((1, 1, 2)))
+    first = model.sense(poses, payload, alive, 0.0).neighbours.nearest_farthest()
+    turned = poses.copy()
+    turned[..., 2] += 1.0                      # headings change nothing of the selection
+    assert model.sense(turned, payload, alive, 0.22).neighbours.nearest_farthest() is first
+    for change in ('moved', 'failed'):
+        now_poses, now_alive = poses.copy(), alive.copy()
+        if change == 'moved':                  # robot 3 next to robot 10: its new nearest
+            now_poses[0, 3, :2] = poses[0, 10, :2] + 1e-3
+        else:                                  # robot 0's nearest fails
+            now_alive[0, first[0][0, 0]] = False
+        got = model.sense(now_poses, payload, now_alive, 0.44).neighbours.nearest_farthest()
+        fresh = kernels.select(now_poses[..., :2], 5.0, now_alive)
+        assert got is not first and all(np.array_equal(a, b) for a, b in zip(got, fresh))
+        assert any(not np.array_equal(a, b) for a, b in zip(got, first))
+        model.sense(poses, payload, alive, 0.66)   # back at rest for the next change

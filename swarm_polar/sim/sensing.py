@@ -205,6 +205,7 @@ class SensingModel:
         radius = params.sensing_radius
         self.dense = math.isinf(radius) or params.robots <= DENSE_MAX
         self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
+        self.last = None   # (xy, alive, readings) of the last lazy step
 
     def _draw(self, kind, shape):
         """Per-swarm noise of one kind, each swarm from its own stream: (B, *shape)."""
@@ -270,6 +271,12 @@ class SensingModel:
         if self._lazy():
             readings = GeometryReadings(None, None, theta, None, None, None, payload, None,
                                         xy=xy, lazy=(p.sensing_radius, alive))
+            if self.last is not None and np.array_equal(self.last[0], xy) \
+                    and np.array_equal(self.last[1], alive):
+                # Nobody moved (a gathered rendezvous swarm at rest): the same positions give
+                # the same nearest and farthest readings, so they are not searched again.
+                readings.selection = self.last[2].selection
+            self.last = (xy.copy(), np.array(alive, copy=True), readings)
         else:
             dx = dy = neighbour = None
             if self.fast:
