@@ -9,11 +9,11 @@ cd "$ROOT"
 mkdir -p runs
 "$VENV/bin/python" scripts/spawn_swarm.py --params-file config/aggregation.yaml --with-world \
   --robots 10 --record runs/demo.mcap --force --json runs/demo.json "$@"
-"$VENV/bin/swarm-polar" replay runs/demo.mcap --save runs/demo.rrd
-"$VENV/bin/swarm-polar" inspect runs/demo.mcap
+"$VENV/bin/python" -m swarm_polar replay runs/demo.mcap --save runs/demo.rrd
+"$VENV/bin/python" -m swarm_polar inspect runs/demo.mcap
 cat <<MSG
 
 Look at the run:  $VENV/bin/rerun runs/demo.rrd
   (no display:    $VENV/bin/rerun runs/demo.rrd --serve-web, then open the printed address)
-Batch engine, same experiment:  $VENV/bin/swarm-polar sim --config config/aggregation.yaml
+Batch engine, same experiment:  $VENV/bin/python -m swarm_polar sim --config config/aggregation.yaml
 MSG

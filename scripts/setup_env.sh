@@ -46,6 +46,7 @@ if [ "$(cat "$STAMPS/colcon" 2>/dev/null)" != "$build_hash" ] \
   echo "$build_hash" > "$STAMPS/colcon"
 fi
 
-export PATH="$VENV/bin:$PATH"
+# the venv, and the editable install's commands (setup.cfg puts them in lib/swarm_polar)
+export PATH="$VENV/bin:$VENV/lib/swarm_polar:$PATH"
 export AMENT_PREFIX_PATH="$ROOT/install/swarm_polar:$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"

@@ -57,3 +57,15 @@ def test_ament_index_finds_the_package():
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, env=env)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == str(INSTALL / 'share' / 'swarm_polar')
+
+
+def test_the_environment_script_puts_the_commands_on_the_path():
+    # What the README tells users to do before typing swarm-polar / spawn_swarm.
+    script = ('source scripts/setup_env.sh >/dev/null && command -v swarm-polar spawn_swarm '
+              '&& swarm-polar --version')
+    r = subprocess.run(['bash', '-c', script], cwd=ROOT, capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    found = r.stdout.split()
+    assert all(os.path.realpath(p).startswith(str(ROOT)) for p in found[:2])
+    assert 'swarm_polar' in r.stdout
