@@ -155,7 +155,7 @@ def main(argv=None):
         nodes.append(MetricsNode(args.output, force=args.force, topics=args.topics))
         return nodes
 
-    return run_nodes(build, args=argv, label='metrics',
+    return run_nodes(build, args=argv, label='metrics', patient=True,
                      until=lambda: bool(nodes) and nodes[0].done())
 
 

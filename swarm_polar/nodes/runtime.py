@@ -35,7 +35,7 @@ def die_with_parent():
         pass
 
 
-def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
+def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None, patient=False):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
 
@@ -51,6 +51,8 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
     :param batch: optional StepBatch of the process's robots: it evaluates them when every
         robot's step is in; when some wait and no reading came for BATCH_IDLE, it evaluates
         those (a robot of the process failed, or realtime mode)
+    :param patient: later signals are ignored too (the recorder: finishing its file must not
+        be cut short)
     :returns: exit status: 0, or 2 for bad parameters
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -58,8 +60,9 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None):
 
     def on_signal(signum, frame):
         stop.append(signum)
-        for sig in (signal.SIGINT, signal.SIGTERM):   # a second signal: the default action
-            signal.signal(sig, signal.SIG_DFL)        # (if the DDS teardown hangs)
+        if not patient:   # a second signal: the default action (if the DDS teardown hangs)
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, signal.SIG_DFL)
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, on_signal)
