@@ -218,7 +218,9 @@ def run(args):
             try:
                 recorder.wait(timeout=30)
             except subprocess.TimeoutExpired:
-                say('spawn_swarm: the metrics node did not finish within 30 s')
+                say('spawn_swarm: the metrics node did not finish within 30 s: the recording '
+                    'is incomplete')
+                status = status or 1
     except KeyboardInterrupt:
         say('spawn_swarm: interrupted, stopping every process')
         status = 130

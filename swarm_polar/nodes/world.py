@@ -33,6 +33,7 @@ import time
 
 import numpy as np
 from geometry_msgs.msg import Twist
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -56,6 +57,8 @@ STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)   # n
 EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POSE_COLUMNS = ('x', 'y', 'theta')
+LINGER_MAX = 10.0   # s the world waits after the run for its subscribers' acknowledgements
+NOW = Duration(seconds=0)
 COMMAND_COLUMNS = ('v', 'omega')
 
 
@@ -342,8 +345,20 @@ class WorldNode(Node):
         self.finished_at = time.monotonic()
 
     def linger_over(self):
-        """True a moment after the run finished (lets subscribers receive the last messages)."""
-        return self.state == 'finished' and time.monotonic() - self.finished_at > 0.5
+        """
+        True once the run finished and every subscriber acknowledged what it was sent (a
+        reliable writer must outlive its readers' repairs: a recorder that lagged behind a
+        burst would otherwise lose steps), or LINGER_MAX seconds after the end.
+        """
+        if self.state != 'finished':
+            return False
+        waited = time.monotonic() - self.finished_at
+        if waited > LINGER_MAX:
+            return True
+        live = np.flatnonzero(self.alive[0])   # a failed robot's process may be gone
+        pubs = [self.clock_pub, self.poses_pub, self.commands_pub, self.events_pub]
+        pubs += [self.rab_pubs[i] for i in live] + [self.imu_pubs[i] for i in live]
+        return waited > 0.2 and all(pub.wait_for_all_acked(NOW) for pub in pubs)
 
 
 def main(args=None):
