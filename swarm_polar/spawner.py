@@ -156,7 +156,15 @@ def run(args):
     """Run the swarm; returns the exit status."""
     # Ctrl-C / SIGINT always stops the swarm, even when the spawner was started from a
     # non-interactive shell in the background (which starts it with SIGINT ignored).
-    signal.signal(signal.SIGINT, signal.default_int_handler)
+    # The status says so even if the KeyboardInterrupt is swallowed on its way (inside an
+    # rclpy callback of the monitor, say).
+    interrupted = []
+
+    def on_sigint(signum, frame):
+        interrupted.append(signum)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_sigint)
     params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
                                                                        RobotParams))
     record = None
@@ -227,6 +235,8 @@ def run(args):
     finally:
         swarm.stop()
         tmp.cleanup()
+    if interrupted:
+        status = 130
     crashed = swarm.crashed()
     for label, code in crashed:
         say(f'spawn_swarm: process "{label}" exited with status {code}')
