@@ -23,7 +23,8 @@ swarm/poses carries one (N, 3) table x, y, theta per step: the first is the init
 (t = 0), the k-th after k steps; the world waits for `observers` subscribers of it (the
 spawner's monitor, the recorder) before the first step, and never drops a message to them.
 swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected'
-and 'finished' events; the node exits 0 after 'finished'.
+and 'finished' events; the node exits 0 after 'finished', once its subscribers acknowledged
+everything (at most LINGER_MAX s later).
 """
 
 import json
