@@ -6,8 +6,9 @@ The hot per-robot messages as serialized CDR bytes, for publishers and raw subsc
 Building an rclpy message object and letting rclpy serialize it costs ~40 us a message here,
 taking one from a subscription and deserializing it ~45-70 us (sensor_msgs/Imu is nested, with
 three covariance arrays); publishing ready bytes costs ~15 us and taking raw bytes ~20 us
-(benchmarks/bench_wire.py). With 2N sensing messages and N commands a step, that difference is
-most of a lockstep step's cost, so the world and the robots exchange bytes:
+(measured with one publisher and one subscriber process, 100 topics). With 2N sensing
+messages and N commands a step, that difference is most of a lockstep step's cost, so the
+world and the robots exchange bytes:
 
 - encoders start from a message serialized by rclpy itself (a template) and overwrite the
   numbers at offsets found by reading the template with mcap_ros2's CDR reader; a table's
@@ -16,8 +17,10 @@ most of a lockstep step's cost, so the world and the robots exchange bytes:
 - decoders read with the same CDR reader (which follows the encapsulation's byte order and
   CDR alignment) and take float64 arrays with numpy.frombuffer.
 
-test/test_wire.py holds every encoder to rclpy's serialize_message and every decoder to
-deserialize_message, byte for byte and value for value. The field semantics are convert.py's.
+test/ros/test_wire.py reads every encoder's bytes back with rclpy's deserialize_message and
+feeds every decoder rclpy's serialize_message output, field for field (the bytes differ only in
+CDR padding, which rclpy leaves uninitialised and the writer zeroes). The field semantics are
+convert.py's.
 """
 
 import struct

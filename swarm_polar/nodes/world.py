@@ -233,8 +233,8 @@ class WorldNode(Node):
         return ok
 
     def maybe_advance(self):
-        """Lockstep: integrate as soon as every live robot answered (the answer count only
-        says when to check)."""
+        """Lockstep: integrate as soon as every live robot answered (on_cmd/on_payload call
+        this only once the step's answer count is complete)."""
         live = self.alive[0]
         if np.all(self.answered()[live]):
             self.advance()
