@@ -106,20 +106,28 @@ def observations(rabs, compasses, behaviour):
     :param behaviour: the behaviour module (its LANDMARKS and PAYLOAD)
     """
     p, n_lm, g = len(behaviour.PAYLOAD), len(behaviour.LANDMARKS), len(rabs)
-    robots = [rab[rab[:, 2] == ROBOT] for rab in rabs]
-    m = max(1, max(len(r) for r in robots))
+    rows = np.concatenate(rabs) if g else np.zeros((0, len(RAB_COLUMNS) + p))
+    owner = np.repeat(np.arange(g), [len(rab) for rab in rabs])   # whose reading each row is
+    robot = rows[:, 2] == ROBOT
+    # neighbours: the k-th robot row of robot i goes to column k of row i, in table order
+    r_rows, r_owner = rows[robot], owner[robot]
+    per = np.bincount(r_owner, minlength=g)
+    m = max(1, int(per.max()) if g else 0)
+    slot = np.arange(len(r_rows)) - (np.cumsum(per) - per)[r_owner]
     range_, bearing = np.zeros((g, m)), np.zeros((g, m))
     valid, payload = np.zeros((g, m), dtype=bool), np.zeros((g, m, p))
+    range_[r_owner, slot], bearing[r_owner, slot] = r_rows[:, 0], r_rows[:, 1]
+    valid[r_owner, slot] = True
+    payload[r_owner, slot] = r_rows[:, 3:3 + p]
+    # beacons: column 'landmark' is the index (truncated as int() does; others are ignored)
+    b_rows, b_owner = rows[~robot], owner[~robot]
+    j = np.trunc(b_rows[:, 2])
+    known = np.isfinite(j) & (j >= 0) & (j < n_lm)
+    b_rows, b_owner, j = b_rows[known], b_owner[known], j[known].astype(int)
     l_range, l_bearing = np.zeros((g, n_lm)), np.zeros((g, n_lm))
     l_valid = np.zeros((g, n_lm), dtype=bool)
-    for k, (rab, rows) in enumerate(zip(rabs, robots)):
-        c = len(rows)
-        range_[k, :c], bearing[k, :c], valid[k, :c] = rows[:, 0], rows[:, 1], True
-        payload[k, :c] = rows[:, 3:3 + p]
-        for row in rab[rab[:, 2] != ROBOT]:
-            j = int(row[2])
-            if 0 <= j < n_lm:
-                l_range[k, j], l_bearing[k, j], l_valid[k, j] = row[0], row[1], True
+    l_range[b_owner, j], l_bearing[b_owner, j] = b_rows[:, 0], b_rows[:, 1]
+    l_valid[b_owner, j] = True
     z, w, sec, nanosec = (np.array(c) for c in zip(*compasses))
     neighbours = DenseReadings(range_, bearing, valid, payload)
     return Observation(neighbours, l_range, l_bearing, l_valid, quaternion_to_yaw(z, w),

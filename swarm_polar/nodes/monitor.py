@@ -14,12 +14,15 @@ import time
 import numpy as np
 import rclpy
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar.core.timebase import step_time
-from swarm_polar.nodes import convert
+from swarm_polar.nodes import wire
+from swarm_polar.nodes.runtime import make_executor
 from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
 from swarm_polar.sim import scenarios
 from swarm_polar.sim.trackers import RendezvousTracker
@@ -52,12 +55,16 @@ class Monitor:
         rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node('spawn_swarm_monitor', start_parameter_services=False)
         self.node.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS)
-        self.node.create_subscription(ClockMsg, '/clock', self.on_clock, QOS)
+        # /clock and swarm/poses come every step: taken as bytes, decoded only when needed
+        self.node.create_subscription(ClockMsg, '/clock', self.on_clock, QOS, raw=True)
         self.node.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses,
-                                      STATE_QOS)
+                                      STATE_QOS, raw=True)
+        self.poses_wire = wire.TableDecoder(POSE_COLUMNS, 'robots')
+        self.executor = make_executor()
+        self.executor.add_node(self.node)
         self.started = None
         self.finished = None
-        self.sim_time = 0.0
+        self.clock = None
         self.poses_seen = 0
         self.state = _State(params.robots)
         self.tracker = None
@@ -80,15 +87,27 @@ class Monitor:
         elif kind == 'finished':
             self.finished = event
 
-    def on_clock(self, msg):
-        """Track sim time."""
-        self.sim_time = msg.clock.sec + msg.clock.nanosec * 1e-9
+    def on_clock(self, data):
+        """Keep the latest /clock (serialized)."""
+        self.clock = data
 
-    def on_poses(self, msg):
+    @property
+    def sim_time(self):
+        """Sim time of the latest /clock [s]."""
+        if self.clock is None:
+            return 0.0
+        clock = deserialize_message(self.clock, ClockMsg).clock
+        return clock.sec + clock.nanosec * 1e-9
+
+    def on_poses(self, data):
         """Feed ground truth to the trackers (the k-th poses message is step k)."""
         if self.tracker is None:
             return
-        self.state.poses = convert.untable(msg, POSE_COLUMNS)[None]
+        try:
+            self.state.poses = self.poses_wire.decode(data)[None]
+        except ValueError as err:
+            self.say(f'spawn_swarm: malformed swarm/poses ignored: {err}')
+            return
         self.state.time = step_time(self.poses_seen, self.params.t_s)
         self.poses_seen += 1
         self.tracker.update(self.state)
@@ -102,8 +121,9 @@ class Monitor:
         start = last_print = time.monotonic()
         reported = set()
         world = swarm.world()
+        never = Future()
         while rclpy.ok():
-            rclpy.spin_once(self.node, timeout_sec=0.1)
+            self.executor.spin_until_future_complete(never, timeout_sec=0.1)
             now = time.monotonic()
             for label, code in swarm.crashed():
                 if label not in reported:
@@ -149,5 +169,7 @@ class Monitor:
 
     def close(self):
         """Destroy the node and shut rclpy down."""
+        self.executor.remove_node(self.node)
         self.node.destroy_node()
+        self.executor.shutdown()
         rclpy.try_shutdown()

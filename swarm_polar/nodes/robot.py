@@ -37,13 +37,30 @@ from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
 
 
+BATCH_IDLE = 0.005   # s without a reading after which a group evaluates the robots that are in
+
+
 class StepBatch:
     """The robots of one process whose step is ready, evaluated together."""
 
-    def __init__(self):
+    def __init__(self, idle=None):
+        """
+        :param idle: for a group of robots: s without a reading after which the robots whose
+            step is in are evaluated without the others (one of them failed, or realtime
+            mode); None for a robot alone, which never waits for others
+        """
         self.members = []         # robot nodes sharing this batch
         self.ready = {}           # node -> (rab, compass): the robots whose readings are in
-        self.last_reading = 0.0   # time.monotonic() of the last reading (the loop watches it)
+        self.last_reading = 0.0   # time.monotonic() of the last reading
+        self.idle = idle
+        self.watch_period = None
+        self.last_watch = 0.0
+
+    def start(self, node, watch_period):
+        """Create the process's one timer (on its first robot): idle flush and watchdog."""
+        self.watch_period = watch_period
+        period = watch_period if self.idle is None else min(self.idle, watch_period)
+        node.create_timer(period, self.on_timer)
 
     def add(self, node, rab, compass):
         """A robot's readings of a step are in; evaluate once every robot's are."""
@@ -54,11 +71,17 @@ class StepBatch:
             self.flush()
 
     def on_timer(self):
-        """The process's watchdog: every member retries its reply, checks its sensing."""
+        """Evaluate a partial batch that waited too long; every watch_period the watchdog:
+        every member retries its reply and checks its sensing."""
         if not self.members or not self.members[0].context.ok():   # shutting down
             return
-        for node in self.members:
-            node.watch()
+        now = time.monotonic()
+        if self.ready and self.idle is not None and now - self.last_reading > self.idle:
+            self.flush()
+        if now - self.last_watch >= self.watch_period:
+            self.last_watch = now
+            for node in self.members:
+                node.watch()
 
     def flush(self):
         """Evaluate the ready robots (one robot_step per distinct parameter set) and reply."""
@@ -90,7 +113,7 @@ class RobotNode(Node):
         self.params = node_params.declare(self, SwarmParams)
         self.robot_params = node_params.declare(self, RobotParams)
         self.behaviour = behaviours.get(self.params.behaviour)
-        self.columns = convert.rab_columns(self.behaviour)
+        self.rab_wire = wire.TableDecoder(convert.rab_columns(self.behaviour))
         self.memory = behaviours.initial_memory(self.params.behaviour, ())
         self.rab = None
         self.compass = None
@@ -109,15 +132,15 @@ class RobotNode(Node):
         if self.behaviour.PAYLOAD:
             self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
             self.payload_wire = wire.vector_encoder()
-        if len(self.batch.members) == 1:   # one watchdog timer per process, not per robot
-            self.create_timer(min(0.25, self.robot_params.stale_after / 4),
-                              self.batch.on_timer)
+        self.matched = False
+        if len(self.batch.members) == 1:   # one timer per process, not per robot
+            self.batch.start(self, min(0.25, self.robot_params.stale_after / 4))
 
     def on_rab(self, data):
         """Store this step's RAB readings (a serialized table)."""
         self.batch.last_reading = time.monotonic()
         try:
-            self.rab = wire.decode_table(data, self.columns)
+            self.rab = self.rab_wire.decode(data)
         except ValueError as err:
             self.get_logger().warning(f'malformed rab message ignored: {err}',
                                       throttle_duration_sec=5.0)
@@ -158,10 +181,11 @@ class RobotNode(Node):
         """Publish the pending reply once the world's subscriptions are matched."""
         if self.pending is None:
             return
-        if self.cmd_pub.get_subscription_count() == 0:
-            return
-        if self.broadcast_pub is not None and self.broadcast_pub.get_subscription_count() == 0:
-            return
+        if not self.matched:   # checked until the world is there (a few us a call)
+            self.matched = self.cmd_pub.get_subscription_count() > 0 and (
+                self.broadcast_pub is None or self.broadcast_pub.get_subscription_count() > 0)
+            if not self.matched:
+                return
         payload, twist = self.pending
         self.pending = None
         if payload is not None:

@@ -12,7 +12,7 @@ import sys
 
 from rclpy.utilities import remove_ros_args
 
-from swarm_polar.nodes.robot import RobotNode, StepBatch
+from swarm_polar.nodes.robot import BATCH_IDLE, RobotNode, StepBatch
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.sim.scenarios import robot_name
 
@@ -35,11 +35,10 @@ def main(argv=None):
                         help='no parameter services, no rosout (less memory)')
     args = parser.parse_args(remove_ros_args(argv)[1:])
     die_with_parent()
-    batch = StepBatch()
+    batch = StepBatch(idle=BATCH_IDLE if len(args.indices) > 1 else None)
     return run_nodes(lambda: [RobotNode(namespace='/' + robot_name(i), lean=args.lean,
                                         batch=batch)
-                              for i in args.indices], args=argv, label='robot_group',
-                     batch=batch)
+                              for i in args.indices], args=argv, label='robot_group')
 
 
 if __name__ == '__main__':

@@ -5,16 +5,16 @@
 import ctypes
 import signal
 import sys
-import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 from swarm_polar.core.errors import SwarmPolarError
 
 
-BATCH_IDLE = 0.005   # s without a reading after which a partial StepBatch is evaluated
+SLICE = 0.1   # s the executor spins between checks of the stop flag and the until() condition
 
 
 def make_executor():
@@ -35,22 +35,22 @@ def die_with_parent():
         pass
 
 
-def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None, patient=False):
+def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
 
-    SIGINT and SIGTERM only set a flag that the loop checks between spin_once slices (rclpy's
-    own handlers raise KeyboardInterrupt inside whatever callback is running, which the
-    EventsExecutor logs as a fatal error); a second signal has its default effect. (With
-    rclpy 7.1.6 the EventsExecutor's spin() delivered no subscription callbacks from other
-    processes here, ran no timers and kept a core busy; spin_once works.)
+    The executor spins in slices of SLICE seconds (spin_until_future_complete on a future
+    nobody completes: the EventsExecutor runs every callback of the slice in C++, ~4-5 us a
+    message cheaper than a Python loop around spin_once); between slices the loop checks the
+    stop flag and until(). SIGINT and SIGTERM only set that flag (rclpy's own handlers raise
+    KeyboardInterrupt inside whatever callback is running, which the EventsExecutor logs as a
+    fatal error); a second signal has its default effect. (With rclpy 7.1.6 the
+    EventsExecutor's spin() delivers no subscription callbacks from other processes here, runs
+    no timers and keeps a core busy; spin_once and spin_until_future_complete work.)
 
     :param build: callable() -> list of nodes (may raise SwarmPolarError for bad parameters)
     :param args: command line (with --ros-args ...)
     :param until: optional callable() -> bool; spinning stops when it returns True
-    :param batch: optional StepBatch of the process's robots: it evaluates them when every
-        robot's step is in; when some wait and no reading came for BATCH_IDLE, it evaluates
-        those (a robot of the process failed, or realtime mode)
     :param patient: later signals are ignored too (the recorder: finishing its file must not
         be cut short)
     :returns: exit status: 0, or 2 for bad parameters
@@ -77,14 +77,10 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', batch=None, pat
     for node in nodes:
         executor.add_node(node)
     status = 0
+    never = Future()
     try:
         while rclpy.ok() and not stop and not (until is not None and until()):
-            if batch is not None and batch.ready:
-                executor.spin_once(timeout_sec=BATCH_IDLE)
-                if time.monotonic() - batch.last_reading > BATCH_IDLE:
-                    batch.flush()               # no reading for a while: evaluate who is ready
-            else:
-                executor.spin_once(timeout_sec=0.1)
+            executor.spin_until_future_complete(never, timeout_sec=SLICE)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass   # Ctrl-C is how a node is stopped (as in the Jazzy demos): status 0
     finally:

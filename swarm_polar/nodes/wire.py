@@ -15,7 +15,12 @@ world and the robots exchange bytes:
   header (dimensions, labels, sequence lengths, padding) is written once per row count with
   mcap_ros2's CDR writer and cached;
 - decoders read with the same CDR reader (which follows the encapsulation's byte order and
-  CDR alignment) and take float64 arrays with numpy.frombuffer.
+  CDR alignment) and take float64 arrays with numpy.frombuffer;
+- bytes laid out exactly as the encoders write them (what the world and the robots send each
+  other) take a shortcut: a table whose header equals the encoder's header for its row count,
+  a compass or Twist of the template's length, byte order and frame_id length, is read at the
+  template's offsets with struct/numpy (~2 us instead of ~10-25 us with the reader). Anything
+  else goes the reader's way, so both paths give the same numbers.
 
 test/ros/test_wire.py reads every encoder's bytes back with rclpy's deserialize_message and
 feeds every decoder rclpy's serialize_message output, field for field (the bytes differ only in
@@ -23,6 +28,7 @@ CDR padding, which rclpy leaves uninitialised and the writer zeroes). The field 
 convert.py's.
 """
 
+import functools
 import struct
 from io import BytesIO
 
@@ -36,6 +42,10 @@ from swarm_polar.core.angles import yaw_to_quaternion
 from swarm_polar.nodes.convert import fill_imu, table_values
 
 MALFORMED = (struct.error, RuntimeError, UnicodeDecodeError, ValueError, IndexError)
+ROWS = struct.Struct('<I')
+STAMP = struct.Struct('<iI')
+PAIR = struct.Struct('<dd')
+FLOAT = struct.Struct('<d')
 
 
 def _reader(data, what):
@@ -122,6 +132,31 @@ def decode_table(data, columns=None):
     return table_values(*decode_array(data), columns)
 
 
+class TableDecoder:
+    """decode_table for tables with these column names, with the shortcut for encoder bytes."""
+
+    def __init__(self, columns, rows_label='rows'):
+        self.columns = tuple(columns)
+        self.encoder = table_encoder(columns, rows_label)
+        head = self.encoder.header((0, len(self.columns)))
+        reader = CdrReader(head)
+        reader.sequence_length()
+        reader.string()
+        reader.uint32()
+        self.rows_at = reader.offset - 4   # layout.dim[0].size: the row count
+        self.head_size = len(head)     # the same for every row count
+
+    def decode(self, data):
+        """(M, C) array of a serialized table; ValueError if bad."""
+        c = len(self.columns)
+        if len(data) >= self.head_size:
+            m = ROWS.unpack_from(data, self.rows_at)[0]
+            if (len(data) == self.head_size + 8 * m * c
+                    and data.startswith(self.encoder.header((m, c)))):
+                return np.frombuffer(data, '<f8', offset=self.head_size).reshape(m, c)
+        return decode_table(data, self.columns)
+
+
 class CompassEncoder:
     """sensor_msgs/Imu compass messages (convert.fill_imu's fields) as bytes."""
 
@@ -131,22 +166,39 @@ class CompassEncoder:
         self.stamp_at = reader.offset
         reader.int32()
         reader.uint32()
-        reader.string()   # header.frame_id
+        self.frame_at = reader.offset   # the length of header.frame_id
+        reader.string()
         reader.float64()
         self.zw_at = reader.offset + 8   # orientation x, y, then z, w
         self.template = bytearray(template)
 
     def encode(self, theta, stamp):
         """Bytes of the compass reading of heading theta at stamp (sec, nanosec)."""
-        z, w = yaw_to_quaternion(theta)
+        return self.encode_quaternion(*yaw_to_quaternion(theta), stamp)
+
+    def encode_quaternion(self, z, w, stamp):
+        """Bytes of the compass reading of orientation (0, 0, z, w) at stamp (sec, nanosec)."""
         buf = self.template
-        struct.pack_into('<iI', buf, self.stamp_at, *stamp)
-        struct.pack_into('<dd', buf, self.zw_at, z, w)
+        STAMP.pack_into(buf, self.stamp_at, *stamp)
+        PAIR.pack_into(buf, self.zw_at, z, w)
         return bytes(buf)
+
+
+@functools.cache
+def _compass_layout():
+    """Where the template's fields are: (its size, start, frame_id length, encoder)."""
+    encoder = CompassEncoder()
+    t = bytes(encoder.template)
+    return len(t), t[:4], t[encoder.frame_at:encoder.frame_at + 4], encoder
 
 
 def decode_compass(data):
     """(z, w, sec, nanosec) of a serialized Imu: what convert.compass_reading keeps."""
+    size, start, frame, at = _compass_layout()
+    if (len(data) == size and data.startswith(start)
+            and data[at.frame_at:at.frame_at + 4] == frame):   # every field where it is there
+        z, w = PAIR.unpack_from(data, at.zw_at)
+        return (z, w) + STAMP.unpack_from(data, at.stamp_at)
     reader = _reader(data, 'Imu')
     try:
         sec, nanosec = reader.int32(), reader.uint32()
@@ -169,13 +221,23 @@ class TwistEncoder:
     def encode(self, v, omega):
         """Bytes of the Twist with linear.x = v and angular.z = omega."""
         buf = self.template
-        struct.pack_into('<d', buf, self.at, v)
-        struct.pack_into('<d', buf, self.at + 40, omega)
+        FLOAT.pack_into(buf, self.at, v)
+        FLOAT.pack_into(buf, self.at + 40, omega)
         return bytes(buf)
+
+
+@functools.cache
+def _twist_layout():
+    """(size, start, offset of linear.x) of the Twist template."""
+    encoder = TwistEncoder()
+    return len(encoder.template), bytes(encoder.template[:4]), encoder.at
 
 
 def decode_twist(data):
     """(linear.x, angular.z) of a serialized Twist."""
+    size, start, at = _twist_layout()
+    if len(data) == size and data.startswith(start):
+        return FLOAT.unpack_from(data, at)[0], FLOAT.unpack_from(data, at + 40)[0]
     reader = _reader(data, 'Twist')
     try:
         values = [reader.float64() for _ in range(6)]

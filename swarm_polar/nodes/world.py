@@ -42,6 +42,7 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar.core import behaviours, kinematics
+from swarm_polar.core.angles import yaw_to_quaternion
 from swarm_polar.core.params import SwarmParams, WorldParams
 from swarm_polar.core.timebase import step_stamp
 from swarm_polar.nodes import convert
@@ -266,8 +267,9 @@ class WorldNode(Node):
         live = np.flatnonzero(self.alive[0])
         self.answers, self.expected = 0, len(live) * (2 if self.n_payload else 1)
         self.sent_at = time.monotonic()
+        z, w = yaw_to_quaternion(self.poses[0, :, 2])
         for i in live:
-            self.imu_pubs[i].publish(self.compass_wire.encode(self.poses[0, i, 2], stamp))
+            self.imu_pubs[i].publish(self.compass_wire.encode_quaternion(z[i], w[i], stamp))
             self.rab_pubs[i].publish(self.rab_wire.encode(rows[bounds[i]:bounds[i + 1]]))
 
     def advance(self):

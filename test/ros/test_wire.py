@@ -34,6 +34,41 @@ def test_tables_read_back_by_rclpy_as_convert_writes_them(columns):
         # and the decoder reads rclpy's bytes (uninitialised padding and all)
         back = wire.decode_table(serialize_message(reference), columns)
         assert back.shape == (m, len(columns)) and np.array_equal(back, values)
+        decoder = wire.TableDecoder(columns, 'robots')
+        for data in (ours, serialize_message(reference)):
+            assert np.array_equal(decoder.decode(data), values)
+
+
+def test_encoder_bytes_take_the_shortcut_and_other_bytes_the_reader(monkeypatch):
+    """The shortcut reads the encoders' own bytes without the CDR reader; bytes it does not
+    recognise (another byte order, labels or frame_id) still decode, through the reader."""
+    g = np.random.default_rng(9)
+    values = g.normal(size=(5, 3))
+    table = wire.table_encoder(convert.RAB_COLUMNS).encode(values)
+    compass = wire.CompassEncoder().encode(0.7, (5, 6))
+    twist = wire.TwistEncoder().encode(0.25, -0.5)
+    other_labels = serialize_message(convert.table(values, ('a', 'b', 'c')))
+    imu = convert.fill_imu(Imu(), 0.7, (5, 6))
+    imu.header.frame_id = 'base_link'
+    framed = serialize_message(imu)
+    decoder = wire.TableDecoder(convert.RAB_COLUMNS)
+    expected = (decoder.decode(table), wire.decode_compass(compass),
+                wire.decode_twist(twist), decoder.decode(other_labels),
+                wire.decode_compass(framed))
+
+    def no_reader(data, what):
+        raise AssertionError(f'the CDR reader was used for {what}')
+
+    monkeypatch.setattr(wire, '_reader', no_reader)
+    assert np.array_equal(decoder.decode(table), values)
+    assert wire.decode_compass(compass) == expected[1] == convert.compass_reading(
+        deserialize_message(compass, Imu))
+    assert wire.decode_twist(twist) == expected[2] == (0.25, -0.5)
+    for data in (other_labels, framed):
+        with pytest.raises(AssertionError, match='CDR reader'):
+            decoder.decode(data) if data is other_labels else wire.decode_compass(data)
+    assert np.array_equal(expected[3], values)
+    assert expected[4] == convert.compass_reading(imu)
 
 
 def test_payload_vectors_and_arrays():
@@ -83,6 +118,8 @@ def test_malformed_bytes_are_value_errors():
     for bad in (b'', b'\x00\x01', table[:30], table[:-8]):
         with pytest.raises(ValueError):
             wire.decode_table(bad, convert.RAB_COLUMNS)
+        with pytest.raises(ValueError):
+            wire.TableDecoder(convert.RAB_COLUMNS).decode(bad)
     with pytest.raises(ValueError, match='expected 4 columns, got 3'):
         wire.decode_table(table, convert.RAB_COLUMNS + ('rank',))
     imu = serialize_message(convert.fill_imu(Imu(), 0.0, (0, 0)))
@@ -91,3 +128,5 @@ def test_malformed_bytes_are_value_errors():
             wire.decode_compass(bad)
     with pytest.raises(ValueError, match='malformed Twist'):
         wire.decode_twist(serialize_message(Twist())[:20])
+    with pytest.raises(ValueError, match='malformed Twist'):
+        wire.decode_twist(serialize_message(Twist())[:-1])
