@@ -18,7 +18,6 @@ import signal
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 from swarm_polar.core.errors import SwarmPolarError
@@ -28,24 +27,36 @@ from swarm_polar.run_options import add_run_options, params_from_args, positive_
 STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
 
 
-# Many processes (participants) on one host: UDPv4 only (Fast DDS's shared-memory port locks
-# fail at that scale here), and discovery announcements to every local participant port, not
-# only to the first 4 (Fast DDS's default initial peers range; with ROS_AUTOMATIC_DISCOVERY_RANGE
-# =LOCALHOST there is no multicast, and participants beyond the 4th never met the world).
+# Localhost discovery over UDP only. With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps
+# adds a shared-memory transport and a UDP transport announcing to the first few local
+# participant ports to whatever a profile says. Many processes need neither: the shared-memory
+# port locks fail at 100 processes here, and participants beyond the first few never met the
+# world. So above MANY_PROCESSES, and for the spawner's own monitor always (it leaves no
+# shared-memory files behind when the spawner exits without a DDS teardown, see leave()), the
+# range becomes SYSTEM_DEFAULT (rmw_fastrtps leaves the transports alone) and this profile does
+# what LOCALHOST does, over UDP on 127.0.0.1, announcing to 120 participant ports.
 MANY_PROCESSES = 16
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
-MANY_PROCESSES_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
+RANGE_ENV = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
+LOCALHOST_UDP_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
         <transport_id>swarm_polar_udp</transport_id>
         <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
         <maxInitialPeersRange>120</maxInitialPeersRange>
       </transport_descriptor>
     </transport_descriptors>
-    <participant profile_name="swarm_polar_many_processes" is_default_profile="true">
+    <participant profile_name="swarm_polar_localhost_udp" is_default_profile="true">
       <rtps>
+        <builtin>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
         <userTransports>
           <transport_id>swarm_polar_udp</transport_id>
         </userTransports>
@@ -55,6 +66,22 @@ MANY_PROCESSES_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
   </profiles>
 </dds>
 """
+
+
+def localhost_over_udp(env, profile):
+    """
+    Make env's participants discover on localhost over UDP only (LOCALHOST_UDP_PROFILE), if
+    its discovery range is LOCALHOST and the user chose no transports of their own; otherwise
+    leave it. Returns whether it did.
+    """
+    if env.get(RANGE_ENV) != 'LOCALHOST' or TRANSPORT_SETTINGS & set(env):
+        return False
+    if not os.path.exists(profile):
+        with open(profile, 'w') as stream:
+            stream.write(LOCALHOST_UDP_PROFILE)
+    env[PROFILES_ENV] = profile
+    env[RANGE_ENV] = 'SYSTEM_DEFAULT'
+    return True
 
 
 def default_processes(robots):
@@ -105,17 +132,22 @@ def build_parser():
 class Swarm:
     """The child processes of one run."""
 
-    def __init__(self, env, params_path, groups, with_world, lean, record=None):
+    def __init__(self, env, params_path, with_world, record=None):
+        """Start the metrics node and the world (start_robots starts the robots)."""
         self.env = env
         self.children = []   # (label, Popen)
-        ros = ['--ros-args', '--params-file', params_path]
+        self.ros = ['--ros-args', '--params-file', params_path]
         if record is not None:
-            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *ros])
+            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *self.ros])
         if with_world:
-            self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
-        for k, group in enumerate(groups):
+            self.start('world', ['-m', 'swarm_polar.nodes.world', *self.ros])
+
+    def start_robots(self, groups, lean):
+        """Start one robot_group process per group of robot indices."""
+        for group in groups:
             cmd = ['-m', 'swarm_polar.nodes.robot_group',
-                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []), *ros]
+                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []),
+                   *self.ros]
             self.start(f'robots {group[0]}-{group[-1]}', cmd)
 
     def start(self, label, args):
@@ -190,13 +222,12 @@ def run(args):
         env['ROS_DOMAIN_ID'] = str(args.domain_id)
     elif 'ROS_DOMAIN_ID' not in env and args.with_world:
         env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 101))
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.setdefault(RANGE_ENV, 'LOCALHOST')
     tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
-    if processes > MANY_PROCESSES and not ({PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE',
-                                            'FASTDDS_BUILTIN_TRANSPORTS'} & set(env)):
-        env[PROFILES_ENV] = os.path.join(tmp.name, 'fastdds_many_processes.xml')
-        with open(env[PROFILES_ENV], 'w') as stream:
-            stream.write(MANY_PROCESSES_PROFILE)
+    profile = os.path.join(tmp.name, 'fastdds_localhost_udp.xml')
+    own = {k: env[k] for k in ('ROS_DOMAIN_ID', RANGE_ENV, *TRANSPORT_SETTINGS) if k in env}
+    if processes > MANY_PROCESSES:
+        localhost_over_udp(env, profile)
     from swarm_polar.nodes.params import overrides_yaml
 
     params_path = os.path.join(tmp.name, 'params.yaml')
@@ -211,15 +242,18 @@ def run(args):
         say(f'spawn_swarm: {params.behaviour}, {params.robots} robots in {len(groups)} '
             f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
             f'{", with world" if args.with_world else ""}')
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
-                                           PROFILES_ENV) if k in env})
+    # The monitor's own participant: UDP only, so that it leaves no shared-memory files
+    # behind when the spawner exits without a DDS teardown (see leave()).
+    if not localhost_over_udp(own, profile) and not TRANSPORT_SETTINGS & set(own):
+        own['FASTDDS_BUILTIN_TRANSPORTS'] = 'UDPv4'   # SUBNET etc.: rmw keeps the builtins
+    os.environ.update(own)
     from swarm_polar.nodes.monitor import Monitor
 
-    swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes,
-                  record=record)
+    swarm = Swarm(env, params_path, args.with_world, record=record)
     monitor = Monitor(params, say, progress=not args.quiet)
     status = 1
     try:
+        swarm.start_robots(groups, lean=not args.full_nodes)
         status = monitor.watch(swarm, timeout=args.timeout)
         recorder = swarm.child('metrics')
         if recorder is not None:      # let the metrics node finish the file by itself
@@ -248,24 +282,21 @@ def run(args):
             say(f'spawn_swarm: wrote {args.json}')
     if record is not None and not args.quiet:
         say(f'spawn_swarm: recorded {args.record} (replay: swarm-polar replay {args.record})')
-    close_or_exit(monitor, status)
-    return status
+    leave(status)
 
 
-def close_or_exit(monitor, status, timeout=5.0):
+def leave(status):
     """
-    Destroy the monitor node; if DDS hangs doing so, exit with `status` anyway.
+    Exit with `status` now, without destroying the monitor's node.
 
-    Destroying a node can block in Fast DDS after many participants vanished at once (seen
-    with 100 robot processes); by then every child is stopped and every file written.
+    By then every child is stopped and every file written. Destroying the node could block
+    forever inside Fast DDS (seen after the world gave up on 100 robot processes: a thread
+    waiting for a writer's mutex while holding the GIL, so no Python timeout could end it),
+    and the monitor's participant (UDP only, see run()) leaves nothing behind to clean.
     """
-    closer = threading.Thread(target=monitor.close, daemon=True)
-    closer.start()
-    closer.join(timeout)
-    if closer.is_alive():
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
 
 
 def write_summary(path, params, monitor, crashed):

@@ -166,10 +166,3 @@ class Monitor:
         self.note(f'spawn_swarm: step {step}/{self.params.iterations}  '
                   f't = {self.sim_time:.1f} s  {rate:.0f} steps/s  '
                   f'live {live}/{self.params.robots}')
-
-    def close(self):
-        """Destroy the node and shut rclpy down."""
-        self.executor.remove_node(self.node)
-        self.node.destroy_node()
-        self.executor.shutdown()
-        rclpy.try_shutdown()

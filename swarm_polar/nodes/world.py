@@ -319,12 +319,14 @@ class WorldNode(Node):
                     late = np.flatnonzero(self.alive[0] & ~self.answered())
                     for i in late:
                         self.fail(i, f'no answer within deadline = {deadline} s')
-                    self.maybe_advance()
+                    if self.alive.any():
+                        self.maybe_advance()
             else:
                 for i in np.flatnonzero(self.alive[0] & (now - self.last_heard > deadline)):
                     self.fail(i, f'silent for more than deadline = {deadline} s')
-                if not self.alive.any():
-                    self.finish(ok=False)
+            if not self.alive.any():   # nobody left to simulate
+                self.get_logger().error('every robot failed; giving up')
+                self.finish(ok=False)
 
     def finish(self, ok):
         """Report the end of the run and stop stepping."""

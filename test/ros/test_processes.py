@@ -98,6 +98,33 @@ def test_kill_minus_9_of_one_robot_process(tmp_path, ros_env, behaviour):
         assert metrics.cluster_sizes(final, params.t_close)[0] >= 3
 
 
+def test_a_run_whose_robots_all_died_ends_soon(ros_env):
+    # Lockstep with nobody left must not wait for answers that cannot come (it used to step
+    # once per deadline, for ever); the world gives up and the spawner says so.
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
+                   '--robots', '3', '--processes', '1', '--iterations', '1000000',
+                   '--set', 'deadline=2.0', '--quiet']
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        probe = ClockProbe()
+        try:
+            assert probe.wait_for(2.0), 'the run did not start'
+        finally:
+            probe.close()
+        children = _descendants(proc)
+        [victim] = [c for c in children if 'robot_group' in ' '.join(c.cmdline())]
+        start = time.monotonic()
+        victim.send_signal(signal.SIGKILL)
+        _, err = proc.communicate(timeout=60)
+        assert time.monotonic() - start < 20
+        assert proc.returncode == 1
+        assert 'every robot failed; giving up' in err
+        assert not _gone(children)
+    finally:
+        reap(proc)
+
+
 def test_ctrl_c_stops_every_process_within_seconds(ros_env):
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
                    '--robots', '6', '--processes', '3', '--iterations', '1000000', '--quiet']

@@ -103,13 +103,14 @@ def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(world)
     ex.add_node(fake)
-    assert _spin(ex, lambda: world.state == 'finished', timeout=30)
+    assert _spin(ex, lambda: any(e['event'] == 'finished' for e in fake.events), timeout=30)
     assert not world.alive[0, 0]
     failed = [e for e in fake.events if e['event'] == 'failed']
     assert failed and failed[0]['robot'] == 'robot_0' and failed[0]['step'] == 2
     assert 'deadline' in failed[0]['reason']
-    frozen = world.poses.copy()
-    assert world.step_index == 6 and np.array_equal(frozen, world.poses)
+    # nobody left to simulate: the world gives up at once instead of stepping an empty swarm
+    # once per deadline until the last iteration
+    assert world.state == 'finished' and not world.ok and world.step_index == 2
     ex.shutdown()
     world.destroy_node()
     fake.destroy_node()
