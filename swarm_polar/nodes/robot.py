@@ -198,6 +198,7 @@ class RobotNode(Node):
         stale = time.monotonic() - self.last_sensing > self.robot_params.stale_after
         if stale and not self.stopped:
             self.stopped = True
+            self.matched = False   # the world may be gone: check again before the next reply
             self.cmd_pub.publish(self.twist_wire.encode(0.0, 0.0))
             self.get_logger().info('sensing stale: stopped')
 
