@@ -27,8 +27,9 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
 
 
 def test_one_process_per_robot_beyond_the_many_processes_threshold(tmp_path, ros_env):
-    # More processes than spawner.MANY_PROCESSES: the spawner's Fast DDS profile (UDPv4,
-    # announcements to every local participant port) must let every robot meet the world.
+    # More processes than spawner.MANY_PROCESSES: the spawner's Fast DDS profile (localhost
+    # discovery over UDP only, announcements to 120 participant ports) must let every robot
+    # meet the world.
     n = 2 * MANY_PROCESSES
     _both(tmp_path, ros_env, 'aggregation.yaml', n, n, '--iterations', '300')
 
