@@ -31,6 +31,7 @@ from std_msgs.msg import Float64MultiArray, String
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
+from swarm_polar.nodes import wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
 from swarm_polar.recording import mcap_io
@@ -53,6 +54,7 @@ class MetricsNode(Node):
         self.recorder = StepRecorder(self.writer, self.params, 'ros')
         self.alive = [True] * self.params.robots
         self.poses_seen = 0
+        self.poses_wire = wire.TableDecoder(POSE_COLUMNS, 'robots')   # as the monitor reads it
         self.commands_seen = 0
         self.sim_ns = 0
         self.finished = False
@@ -90,7 +92,7 @@ class MetricsNode(Node):
         self.poses_seen += 1
         ns = stamp_ns(step, self.params.t_s)
         self.writer.write_cdr(mcap_io.POSES, mcap_io.TYPES[mcap_io.POSES], data, ns)
-        poses = convert.untable(deserialize_message(data, Float64MultiArray), POSE_COLUMNS)
+        poses = self.poses_wire.decode(data)
         self.recorder.write_step(step, poses, self.alive)
         self.metrics_pub.publish(convert.table(self.recorder.last[None],
                                                self.recorder.columns, 'metrics'))
