@@ -132,22 +132,17 @@ def build_parser():
 class Swarm:
     """The child processes of one run."""
 
-    def __init__(self, env, params_path, with_world, record=None):
-        """Start the metrics node and the world (start_robots starts the robots)."""
+    def __init__(self, env, params_path, groups, with_world, lean, record=None):
         self.env = env
         self.children = []   # (label, Popen)
-        self.ros = ['--ros-args', '--params-file', params_path]
+        ros = ['--ros-args', '--params-file', params_path]
         if record is not None:
-            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *self.ros])
+            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *ros])
         if with_world:
-            self.start('world', ['-m', 'swarm_polar.nodes.world', *self.ros])
-
-    def start_robots(self, groups, lean):
-        """Start one robot_group process per group of robot indices."""
+            self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
         for group in groups:
             cmd = ['-m', 'swarm_polar.nodes.robot_group',
-                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []),
-                   *self.ros]
+                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []), *ros]
             self.start(f'robots {group[0]}-{group[-1]}', cmd)
 
     def start(self, label, args):
@@ -249,11 +244,11 @@ def run(args):
     os.environ.update(own)
     from swarm_polar.nodes.monitor import Monitor
 
-    swarm = Swarm(env, params_path, args.with_world, record=record)
+    swarm = Swarm(env, params_path, groups, args.with_world, lean=not args.full_nodes,
+                  record=record)
     monitor = Monitor(params, say, progress=not args.quiet)
     status = 1
     try:
-        swarm.start_robots(groups, lean=not args.full_nodes)
         status = monitor.watch(swarm, timeout=args.timeout)
         recorder = swarm.child('metrics')
         if recorder is not None:      # let the metrics node finish the file by itself
