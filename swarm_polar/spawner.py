@@ -34,8 +34,13 @@ STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stoppin
 # world. So above MANY_PROCESSES, and for the spawner's own monitor always (it leaves no
 # shared-memory files behind when the spawner exits without a DDS teardown, see leave()), the
 # range becomes SYSTEM_DEFAULT (rmw_fastrtps leaves the transports alone) and this profile does
-# what LOCALHOST does, over UDP on 127.0.0.1, announcing to 120 participant ports.
+# what LOCALHOST does, over UDP on 127.0.0.1, announcing to 120 participant ports. Its sockets
+# ask for 4 MB buffers (Linux caps them at net.core.rmem_max / wmem_max): with Fast DDS's
+# default sizes a step's burst of datagrams overflowed a receiving socket (RcvbufErrors in
+# /proc/net/snmp), and every lost sample waited for a reliable repair: 100 robots in one
+# process over this profile ran at 2-4 steps/s instead of ~75.
 MANY_PROCESSES = 16
+SOCKET_BUFFER = 4 * 2 ** 20   # bytes
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
 TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
 RANGE_ENV = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
@@ -48,6 +53,8 @@ LOCALHOST_UDP_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
         <maxInitialPeersRange>120</maxInitialPeersRange>
+        <sendBufferSize>{buffer}</sendBufferSize>
+        <receiveBufferSize>{buffer}</receiveBufferSize>
       </transport_descriptor>
     </transport_descriptors>
     <participant profile_name="swarm_polar_localhost_udp" is_default_profile="true">
@@ -65,7 +72,7 @@ LOCALHOST_UDP_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
     </participant>
   </profiles>
 </dds>
-"""
+""".format(buffer=SOCKET_BUFFER)
 
 
 def localhost_over_udp(env, profile):

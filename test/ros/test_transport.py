@@ -5,6 +5,7 @@
 import subprocess
 import sys
 
+from ros_helpers import ROOT, spawn
 from swarm_polar.spawner import LOCALHOST_UDP_PROFILE, localhost_over_udp, PROFILES_ENV
 
 # Publishes a few messages once matched, reports whether it maps a Fast DDS shared-memory segment.
@@ -68,3 +69,31 @@ def test_a_udp_only_participant_maps_no_shared_memory_and_meets_localhost(tmp_pa
         heard = listener.communicate(timeout=60)[0].split()
         assert talker.stdout.split() == ['matched', shm], talker.stderr[-2000:]
         assert heard == ['heard']
+
+
+def _ros_stamp(line):
+    """The time stamp of an rclpy log line ('[INFO] [1797182851.12] [node]: ...'), or None."""
+    parts = line.split('] [')
+    try:
+        return float(parts[1])
+    except (IndexError, ValueError):
+        return None
+
+
+def test_a_hundred_robots_in_one_process_over_the_profile_never_stall(tmp_path, ros_env):
+    # A step sends one process 200 datagrams and the world 100; with the sockets' default
+    # buffers some were dropped (RcvbufErrors) and every lost sample waited for a reliable
+    # repair: the run crawled at 2-4 steps/s and the robots' sensing went stale (> 1 s
+    # without a reading) again and again. With the profile's buffers it never does.
+    env = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    assert localhost_over_udp(env, str(tmp_path / 'p.xml'))
+    r, doc = spawn(env, '--params-file', str(ROOT / 'config' / 'aggregation.yaml'),
+                   '--with-world', '--robots', '100', '--processes', '1',
+                   '--iterations', '200', json_path=tmp_path / 'run.json', timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert doc['runs'][0]['failed'] == []
+    [finished] = [_ros_stamp(line) for line in r.stderr.splitlines()
+                  if '[world]: finished' in line]
+    stale = [line for line in r.stderr.splitlines()
+             if 'sensing stale' in line and _ros_stamp(line) < finished]
+    assert stale == [], stale[:3]
