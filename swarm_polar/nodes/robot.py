@@ -8,8 +8,9 @@ landmark, payload...) and `imu` (compass). When it has both readings of a step i
 behaviour through the core (`robot_step`: behaviour, posture law, wheel limits) and publishes
 `broadcast` (its payload, behaviours with a payload only) then `cmd_vel` (geometry_msgs/Twist).
 It reads the sim time from the compass stamp. It knows nothing global: no other robot's topics,
-no ground truth. If its sensing goes stale (parameter stale_after, wall clock) it publishes a
-zero velocity once.
+no ground truth. If its sensing goes stale (older than parameter stale_after, wall clock, at two
+watchdog checks in a row: a process that was starved or paused gets to read the readings
+waiting for it first) it publishes a zero velocity once.
 
 Several robot nodes in one process (robot_group) share a StepBatch: the robots whose readings
 of a step are in are evaluated in one vectorised robot_step (as the batch engine does), each
@@ -133,6 +134,7 @@ class RobotNode(Node):
             self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
             self.payload_wire = wire.vector_encoder()
         self.matched = False
+        self.stale_checks = 0   # watchdog checks in a row that found the sensing stale
         if len(self.batch.members) == 1:   # one timer per process, not per robot
             self.batch.start(self, min(0.25, self.robot_params.stale_after / 4))
 
@@ -196,7 +198,8 @@ class RobotNode(Node):
         """Retry a pending reply; stop when sensing is stale."""
         self.flush()
         stale = time.monotonic() - self.last_sensing > self.robot_params.stale_after
-        if stale and not self.stopped:
+        self.stale_checks = self.stale_checks + 1 if stale else 0
+        if self.stale_checks >= 2 and not self.stopped:
             self.stopped = True
             self.matched = False   # the world may be gone: check again before the next reply
             self.cmd_pub.publish(self.twist_wire.encode(0.0, 0.0))

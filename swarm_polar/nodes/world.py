@@ -12,8 +12,11 @@ Per step k:
   apply the wheel limits (a robot cannot cheat physics); integrate over t_s; publish /clock
   (t_{k+1}), swarm/poses and swarm/commands.
 
-Stepping (parameter `mode`): `lockstep` advances as soon as every live robot answered;
-`realtime` steps on a wall-clock timer (t_s / realtime_factor) with the latest commands. A robot
+Stepping (parameter `mode`): `lockstep` advances as soon as every live robot answered, and a
+robot's first answer of a step is its answer (while the world waits for a slow robot, the
+others' sensing goes stale after stale_after and they publish a zero velocity: that must not
+replace the command they gave for the step); `realtime` steps on a wall-clock timer
+(t_s / realtime_factor) with the latest commands. A robot
 that has not answered within `deadline` seconds is marked failed: it is logged, reported on
 swarm/events, stops where it is and is no longer sensed. NaN/inf or malformed commands are
 dropped (the robot stands still / broadcasts nothing that step), counted and reported; the
@@ -193,6 +196,8 @@ class WorldNode(Node):
         """A robot's velocity command (serialized Twist) for the current step."""
         if self.state != 'running' or not self.alive[0, i]:
             return
+        if self.got_cmd[i] and self.world_params.mode == 'lockstep':
+            return   # its step's answer is in: a later one is its stale stop (see module doc)
         try:
             v, omega = wire.decode_twist(data)
         except ValueError as err:
@@ -211,6 +216,8 @@ class WorldNode(Node):
     def on_payload(self, i, data):
         """A robot's broadcast payload (serialized Float64MultiArray) for the current step."""
         if self.state != 'running' or not self.alive[0, i]:
+            return
+        if self.got_payload[i] and self.world_params.mode == 'lockstep':
             return
         try:
             payload = wire.decode_array(data, 'broadcast')[1]

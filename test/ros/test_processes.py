@@ -125,6 +125,41 @@ def test_a_run_whose_robots_all_died_ends_soon(ros_env):
         reap(proc)
 
 
+def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_env):
+    # SIGSTOP one robot process for longer than stale_after (not the deadline): the world
+    # waits for its robots; meanwhile every other robot's sensing goes stale and it publishes
+    # a zero velocity, after its answer for the step. The step must keep that answer (and the
+    # resumed robots must answer, not stop): the run still equals the batch engine's.
+    config = ROOT / 'config' / 'aggregation.yaml'
+    options = ['--robots', '10', '--seed', '5', '--iterations', '600']
+    out = tmp_path / 'ros.json'
+    cmd = SPAWN + ['--params-file', str(config), '--with-world', '--processes', '3',
+                   '--json', str(out), *options]
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        lines = []
+        while not lines or 'spawn_swarm: all robots connected' not in lines[-1]:
+            lines.append(proc.stderr.readline())
+            assert lines[-1], 'the run did not start'
+        [victim] = [c for c in _descendants(proc) if '4-6' in ' '.join(c.cmdline())]
+        victim.suspend()
+        time.sleep(2.5)
+        victim.resume()
+        _, err = proc.communicate(timeout=120)
+    finally:
+        reap(proc)
+    assert proc.returncode == 0, err[-2000:]
+    lines += err.splitlines()
+    end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
+    assert any('robot_0.robot]: sensing stale' in line for line in lines[:end])   # mid-run
+    ros = json.loads(out.read_text())['runs'][0]
+    ref = batch(config, *options, json_path=tmp_path / 'batch.json')['runs'][0]
+    assert ros['failed'] == []
+    final, expected = np.array(ros['final_postures']), np.array(ref['final_postures'])
+    assert np.abs(final[:, :2] - expected[:, :2]).max() <= 1e-9
+
+
 def test_ctrl_c_stops_every_process_within_seconds(ros_env):
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
                    '--robots', '6', '--processes', '3', '--iterations', '1000000', '--quiet']
