@@ -11,7 +11,11 @@ into an MCAP file in rosbag2's layout (recording/mcap_io.py), with the run's par
 metadata. From every swarm/poses message it computes the core metrics, publishes them on
 swarm/metrics (a labelled Float64MultiArray) and records them, and records a tf2_msgs/TFMessage
 (world -> robot_<i>) that Rerun's MCAP loader draws. --topics adds other topics (glob patterns
-such as '/robot_*/cmd_vel'), recorded as they appear, stamped with the latest sim time.
+such as '/robot_*/cmd_vel'), stamped with the latest sim time. The robots' own topics a pattern
+names are known in advance (the swarm's size and behaviour are parameters): the node starts
+observing swarm/poses, which the world waits for, only SETTLE s after each of them is subscribed
+and matched to its publisher (at most EXTRA_WAIT s), so they are recorded from the first step
+even when a robot process starts late; any other matching topic is recorded from when it appears.
 The file is finished (summary, indexes) when the run ends and on SIGINT/SIGTERM.
 """
 
@@ -28,14 +32,19 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
+from swarm_polar.core import behaviours
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
+from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, robot_topics, STATE_QOS
 from swarm_polar.recording import mcap_io
 from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
+from swarm_polar.sim.scenarios import robot_name
+
+EXTRA_WAIT = 30.0   # s at most before observing without some --topics (world start_timeout 60)
+SETTLE = 0.5        # s after the expected --topics are matched before observing
 
 
 def message_class(type_name):
@@ -65,7 +74,11 @@ class MetricsNode(Node):
         self.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS, raw=True)
         self.patterns = list(topics)
         self.extra = {}
+        behaviour = behaviours.get(self.params.behaviour)
+        self.expected = [t for i in range(self.params.robots)
+                         for t in robot_topics(robot_name(i), behaviour) if self.wanted(t)]
         self.observing = False
+        self.matched_at = None
         self.started = self.last_new = time.monotonic()
         if self.patterns:
             # The world waits for swarm/poses subscribers: subscribe once the extra topics
@@ -113,11 +126,16 @@ class MetricsNode(Node):
         elif event.get('event') == 'finished':
             self.finished = True
 
+    def wanted(self, topic):
+        """Whether --topics names this topic."""
+        return any(fnmatch.fnmatch(topic, p) for p in self.patterns)
+
     def discover(self):
-        """Subscribe to requested extra topics as they appear; then start observing."""
+        """Subscribe to requested extra topics as they appear; start observing once every
+        expected robot topic is matched (other patterns: matched something, 1 s quiet)."""
         now = time.monotonic()
         for name, types in self.get_topic_names_and_types():
-            if name in self.extra or not any(fnmatch.fnmatch(name, p) for p in self.patterns):
+            if name in self.extra or not self.wanted(name):
                 continue
             type_name = types[0]
             self.extra[name] = self.create_subscription(
@@ -126,10 +144,29 @@ class MetricsNode(Node):
                                                                         self.sim_ns),
                 QOS, raw=True)
             self.last_new = now
-        if not self.observing:
-            every = all(any(fnmatch.fnmatch(n, p) for n in self.extra) for p in self.patterns)
-            if (every and now - self.last_new > 1.0) or now - self.started > 10.0:
-                self.observe()
+        if self.observing:
+            return
+        missing = [t for t in self.expected
+                   if t not in self.extra or self.extra[t].get_publisher_count() == 0]
+        others = [p for p in self.patterns
+                  if not any(fnmatch.fnmatch(t, p) for t in self.expected)]
+        found = all(any(fnmatch.fnmatch(n, p) for n in self.extra) for p in others)
+        if missing or not found:
+            self.matched_at = None
+        elif self.matched_at is None:
+            self.matched_at = now
+        # Matched is the reader's side; the robot's writer learns of this reader at about the
+        # same time, not necessarily before: give it SETTLE s (other patterns: 1 s quiet).
+        if self.matched_at is not None and now - self.matched_at > SETTLE and (
+                not others or now - self.last_new > 1.0):
+            self.observe()
+        elif now - self.started > EXTRA_WAIT:
+            absent = missing + [p for p in others
+                                if not any(fnmatch.fnmatch(n, p) for n in self.extra)]
+            self.get_logger().warning(
+                f'recording without waiting longer for {len(absent)} requested topic(s) '
+                f'(e.g. {absent[0]}): not published within {EXTRA_WAIT:.0f} s')
+            self.observe()
 
     def done(self):
         """True once the run finished and every step's poses were recorded."""

@@ -67,6 +67,15 @@ NOW = Duration(seconds=0)
 COMMAND_COLUMNS = ('v', 'omega')
 
 
+def robot_topics(name, behaviour):
+    """Robot `name`'s own topics as the world names them: {topic: (type, publisher side)}."""
+    topics = {f'/{name}/rab': (Float64MultiArray, 'world'), f'/{name}/imu': (Imu, 'world'),
+              f'/{name}/cmd_vel': (Twist, 'robot')}
+    if behaviour.PAYLOAD:
+        topics[f'/{name}/broadcast'] = (Float64MultiArray, 'robot')
+    return topics
+
+
 class WorldNode(Node):
     """Kinematic simulator of the swarm and its sensors."""
 

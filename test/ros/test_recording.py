@@ -245,3 +245,34 @@ def test_sigkill_loses_at_most_about_a_second(tmp_path, ros_env):
     assert info['topics']['/swarm/poses'] > 0
     lost_wall_seconds = (t_signal - info['duration']) / rate
     assert lost_wall_seconds < 1.5, (t_signal, info['duration'], rate)
+
+
+def test_robot_topics_asked_for_are_recorded_from_the_first_step_when_robots_start_late(
+        tmp_path, ros_env):
+    # The recorder (an observer the world waits for) must not start observing before the
+    # robots' topics it was asked for are matched to their publishers: here the robot
+    # process starts 3 s after the world and the recorder, which already see /robot_*/cmd_vel
+    # (the world's subscriptions).
+    params = tmp_path / 'params.yaml'
+    params.write_text((ROOT / 'config' / 'aggregation.yaml').read_text()
+                      .replace('robots: 10', 'robots: 4').replace('iterations: 2000',
+                                                                  'iterations: 200')
+                      + '    observers: 1\n')
+    ros = ['--ros-args', '--params-file', str(params)]
+    path = tmp_path / 'late.mcap'
+    procs = [subprocess.Popen([sys.executable, '-m', 'swarm_polar.nodes.metrics', '--output',
+                               str(path), '--topics', '/robot_*/cmd_vel', *ros], env=ros_env),
+             subprocess.Popen([sys.executable, '-m', 'swarm_polar.nodes.world', *ros],
+                              env=ros_env)]
+    try:
+        time.sleep(3.0)
+        procs.append(subprocess.Popen([sys.executable, '-m', 'swarm_polar.nodes.robot_group',
+                                       '--indices', '0-3', *ros], env=ros_env))
+        assert procs[1].wait(timeout=120) == 0
+        assert procs[0].wait(timeout=60) == 0
+    finally:
+        for proc in procs:
+            reap(proc)
+    topics = replay.inspect(str(path))['topics']
+    assert {t: topics.get(t) for t in topics if 'robot' in t} == {
+        f'/robot_{i}/cmd_vel': 200 for i in range(4)}, topics
