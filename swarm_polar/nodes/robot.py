@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from geometry_msgs.msg import Twist
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
@@ -127,16 +128,29 @@ class RobotNode(Node):
         # Readings come in and commands go out as CDR bytes (wire.py: ~3x cheaper).
         self.create_subscription(Float64MultiArray, 'rab', self.on_rab, QOS, raw=True)
         self.create_subscription(Imu, 'imu', self.on_imu, QOS, raw=True)
-        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QOS)
+        # Matched subscriptions of each reply topic, kept by the publishers' matched events
+        # (no per-reply graph query; a world that left and came back is seen at once).
+        self.readers = {'cmd_vel': 0}
+        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QOS,
+                                             event_callbacks=self.count_readers('cmd_vel'))
         self.twist_wire = wire.TwistEncoder()
         self.broadcast_pub = None
         if self.behaviour.PAYLOAD:
-            self.broadcast_pub = self.create_publisher(Float64MultiArray, 'broadcast', QOS)
+            self.readers['broadcast'] = 0
+            self.broadcast_pub = self.create_publisher(
+                Float64MultiArray, 'broadcast', QOS,
+                event_callbacks=self.count_readers('broadcast'))
             self.payload_wire = wire.vector_encoder()
-        self.matched = False
         self.stale_checks = 0   # watchdog checks in a row that found the sensing stale
         if len(self.batch.members) == 1:   # one timer per process, not per robot
             self.batch.start(self, min(0.25, self.robot_params.stale_after / 4))
+
+    def count_readers(self, topic):
+        """Event callbacks that keep self.readers[topic] equal to its matched subscriptions."""
+        def on_matched(info):
+            self.readers[topic] = info.current_count
+            self.flush()   # a reply waiting for this match goes out now
+        return PublisherEventCallbacks(matched=on_matched)
 
     def on_rab(self, data):
         """Store this step's RAB readings (a serialized table)."""
@@ -181,13 +195,8 @@ class RobotNode(Node):
 
     def flush(self):
         """Publish the pending reply once the world's subscriptions are matched."""
-        if self.pending is None:
-            return
-        if not self.matched:   # checked until the world is there (a few us a call)
-            self.matched = self.cmd_pub.get_subscription_count() > 0 and (
-                self.broadcast_pub is None or self.broadcast_pub.get_subscription_count() > 0)
-            if not self.matched:
-                return
+        if self.pending is None or not all(self.readers.values()):
+            return   # nobody to answer yet: the watchdog retries
         payload, twist = self.pending
         self.pending = None
         if payload is not None:
@@ -201,7 +210,6 @@ class RobotNode(Node):
         self.stale_checks = self.stale_checks + 1 if stale else 0
         if self.stale_checks >= 2 and not self.stopped:
             self.stopped = True
-            self.matched = False   # the world may be gone: check again before the next reply
             self.cmd_pub.publish(self.twist_wire.encode(0.0, 0.0))
             self.get_logger().info('sensing stale: stopped')
 

@@ -160,6 +160,28 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
     assert np.abs(final[:, :2] - expected[:, :2]).max() <= 1e-9
 
 
+def test_robots_serve_a_world_that_was_restarted(tmp_path, ros_env):
+    # The two-terminal workflow: the robots keep running while the world is run again. They
+    # must see the first world go and the second come (their replies wait for a matched world,
+    # kept by matched events), with a stale_after long enough that they never stop meanwhile.
+    params = tmp_path / 'params.yaml'
+    params.write_text((ROOT / 'config' / 'aggregation.yaml').read_text()
+                      .replace('robots: 10', 'robots: 3\n    stale_after: 60.0')
+                      .replace('iterations: 2000', 'iterations: 100'))
+    ros = ['--ros-args', '--params-file', str(params)]
+    robots = subprocess.Popen([sys.executable, '-m', 'swarm_polar.nodes.robot_group',
+                               '--indices', '0-2', *ros], env=ros_env)
+    try:
+        for _ in range(2):
+            world = subprocess.run([sys.executable, '-m', 'swarm_polar.nodes.world', *ros],
+                                   env=ros_env, capture_output=True, text=True, timeout=60)
+            assert world.returncode == 0, world.stderr[-2000:]
+            assert 'finished: 100 steps' in world.stderr and '0 failed' in world.stderr
+        assert robots.poll() is None
+    finally:
+        reap(robots)
+
+
 def test_ctrl_c_stops_every_process_within_seconds(ros_env):
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
                    '--robots', '6', '--processes', '3', '--iterations', '1000000', '--quiet']
