@@ -4,7 +4,7 @@
 ROS 2 swarm: wall time and lockstep steps/s, start-up, CPU and memory per process, realtime
 period accuracy, recording overhead, replay speed.
 
-Run: .venv/bin/python benchmarks/bench_ros.py [--iterations 2000] [--big-iterations 500]
+Run: .venv/bin/python benchmarks/bench_ros.py [--iterations 2000] [--big-iterations 2000]
 Each case runs scripts/spawn_swarm.py in its own ROS domain; figures are printed as measured.
 """
 
@@ -70,7 +70,8 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--iterations', type=int, default=2000, help='N = 10 runs')
-    parser.add_argument('--big-iterations', type=int, default=500, help='N = 100 runs')
+    parser.add_argument('--big-iterations', type=int, default=2000,
+                        help='N = 100 runs (2000: the paper run)')
     parser.add_argument('--skip-100-processes', action='store_true')
     args = parser.parse_args()
     print(describe(), flush=True)
