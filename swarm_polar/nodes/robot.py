@@ -10,7 +10,9 @@ behaviour through the core (`robot_step`: behaviour, posture law, wheel limits) 
 It reads the sim time from the compass stamp. It knows nothing global: no other robot's topics,
 no ground truth. If its sensing goes stale (older than parameter stale_after, wall clock, at two
 watchdog checks in a row: a process that was starved or paused gets to read the readings
-waiting for it first) it publishes a zero velocity once.
+waiting for it first) it publishes a zero velocity once. A compass reading with the stamp of
+the step it already answered is the lockstep world's keepalive while it waits for others:
+fresh sensing, not a new step.
 
 Several robot nodes in one process (robot_group) share a StepBatch: the robots whose readings
 of a step are in are evaluated in one vectorised robot_step (as the batch engine does), each
@@ -142,6 +144,7 @@ class RobotNode(Node):
                 event_callbacks=self.count_readers('broadcast'))
             self.payload_wire = wire.vector_encoder()
         self.stale_checks = 0   # watchdog checks in a row that found the sensing stale
+        self.answered_stamp = None   # (sec, nanosec) of the last step handed to the batch
         if len(self.batch.members) == 1:   # one timer per process, not per robot
             self.batch.start(self, min(0.25, self.robot_params.stale_after / 4))
 
@@ -167,11 +170,16 @@ class RobotNode(Node):
         """Store this step's compass reading (a serialized Imu)."""
         self.batch.last_reading = time.monotonic()
         try:
-            self.compass = wire.decode_compass(data)
+            compass = wire.decode_compass(data)
         except ValueError as err:
             self.get_logger().warning(f'malformed imu message ignored: {err}',
                                       throttle_duration_sec=5.0)
             return
+        if compass[2:] == self.answered_stamp:   # the world's keepalive
+            self.last_sensing = time.monotonic()
+            self.stale_checks = 0
+            return
+        self.compass = compass
         self.try_step()
 
     def try_step(self):
@@ -180,6 +188,7 @@ class RobotNode(Node):
             return
         rab, compass = self.rab, self.compass
         self.rab = self.compass = None
+        self.answered_stamp = compass[2:]
         self.batch.add(self, rab, compass)
 
     def reply(self, v, omega, payload, memory):
@@ -188,6 +197,7 @@ class RobotNode(Node):
         reply = (self.payload_wire.encode(payload) if self.broadcast_pub else None,
                  self.twist_wire.encode(float(v), float(omega)))
         self.last_sensing = time.monotonic()
+        self.stale_checks = 0
         self.steps += 1
         self.stopped = False
         self.pending = reply

@@ -13,9 +13,10 @@ Per step k:
   (t_{k+1}), swarm/poses and swarm/commands.
 
 Stepping (parameter `mode`): `lockstep` advances as soon as every live robot answered, and a
-robot's first answer of a step is its answer (while the world waits for a slow robot, the
-others' sensing goes stale after stale_after and they publish a zero velocity: that must not
-replace the command they gave for the step); `realtime` steps on a wall-clock timer
+robot's first answer of a step is its answer. While it waits longer than KEEPALIVE for a slow
+robot, it sends the robots that answered their compass of the step again every KEEPALIVE (same
+stamp: the robots take it as fresh sensing, not as a new step), so their sensing does not go
+stale and they publish no stop that could land in a step; `realtime` steps on a wall-clock timer
 (t_s / realtime_factor) with the latest commands. A robot
 that has not answered within `deadline` seconds is marked failed: it is logged, reported on
 swarm/events, stops where it is and is no longer sensed. NaN/inf or malformed commands are
@@ -65,6 +66,7 @@ POSE_COLUMNS = ('x', 'y', 'theta')
 LINGER_MAX = 10.0   # s the world waits after the run for its subscribers' acknowledgements
 NOW = Duration(seconds=0)
 COMMAND_COLUMNS = ('v', 'omega')
+KEEPALIVE = 0.25    # s: lockstep, waiting for a slow robot: resend the others' compass this often
 
 
 def robot_topics(name, behaviour):
@@ -103,6 +105,8 @@ class WorldNode(Node):
         self.state = 'waiting'
         self.done = False
         self.sent_at = 0.0
+        self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
+        self.last_keepalive = 0.0
         self.started_at = time.monotonic()
         self.run_started = None
         self.columns = convert.rab_columns(self.behaviour)
@@ -284,8 +288,10 @@ class WorldNode(Node):
         self.answers, self.expected = 0, len(live) * (2 if self.n_payload else 1)
         self.sent_at = time.monotonic()
         z, w = yaw_to_quaternion(self.poses[0, :, 2])
+        compass_sent = self.compass_sent
         for i in live:
-            self.imu_pubs[i].publish(self.compass_wire.encode_quaternion(z[i], w[i], stamp))
+            compass_sent[i] = compass = self.compass_wire.encode_quaternion(z[i], w[i], stamp)
+            self.imu_pubs[i].publish(compass)
             self.rab_pubs[i].publish(self.rab_wire.encode(rows[bounds[i]:bounds[i + 1]]))
 
     def advance(self):
@@ -331,6 +337,10 @@ class WorldNode(Node):
             now = time.monotonic()
             deadline = self.world_params.deadline
             if self.world_params.mode == 'lockstep':
+                if now - self.sent_at > KEEPALIVE and now - self.last_keepalive > KEEPALIVE:
+                    self.last_keepalive = now
+                    for i in np.flatnonzero(self.alive[0] & self.answered()):
+                        self.imu_pubs[i].publish(self.compass_sent[i])
                 if now - self.sent_at > deadline:
                     late = np.flatnonzero(self.alive[0] & ~self.answered())
                     for i in late:

@@ -127,14 +127,17 @@ def test_a_run_whose_robots_all_died_ends_soon(ros_env):
 
 def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_env):
     # SIGSTOP one robot process for longer than stale_after (not the deadline): the world
-    # waits for its robots; meanwhile every other robot's sensing goes stale and it publishes
-    # a zero velocity, after its answer for the step. The step must keep that answer (and the
-    # resumed robots must answer, not stop): the run still equals the batch engine's.
+    # waits for its robots. The others answered: the world's keepalive (their compass again)
+    # keeps their sensing fresh, so they publish no stop that could replace or become a
+    # step's answer, and the resumed robots answer: the run still equals the batch engine's.
+    # (The pause stays under 1 s, Fast DDS's shared-memory port health timeout: a longer stall
+    # of a robot's own process can lose its readings until a reliable repair, and its stop
+    # then is its step's answer; docs/ARCHITECTURE.md.)
     config = ROOT / 'config' / 'aggregation.yaml'
     options = ['--robots', '10', '--seed', '5', '--iterations', '600']
     out = tmp_path / 'ros.json'
     cmd = SPAWN + ['--params-file', str(config), '--with-world', '--processes', '3',
-                   '--json', str(out), *options]
+                   '--json', str(out), '--set', 'stale_after=0.4', *options]
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:
@@ -144,7 +147,7 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
             assert lines[-1], 'the run did not start'
         [victim] = [c for c in _descendants(proc) if '4-6' in ' '.join(c.cmdline())]
         victim.suspend()
-        time.sleep(2.5)
+        time.sleep(0.9)
         victim.resume()
         _, err = proc.communicate(timeout=120)
     finally:
@@ -152,7 +155,7 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
     assert proc.returncode == 0, err[-2000:]
     lines += err.splitlines()
     end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
-    assert any('robot_0.robot]: sensing stale' in line for line in lines[:end])   # mid-run
+    assert not [line for line in lines[:end] if 'sensing stale' in line], lines[:end][-40:]
     ros = json.loads(out.read_text())['runs'][0]
     ref = batch(config, *options, json_path=tmp_path / 'batch.json')['runs'][0]
     assert ros['failed'] == []

@@ -147,3 +147,34 @@ def test_robot_stops_when_sensing_goes_stale(ctx):
     ex.shutdown()
     robot.destroy_node()
     probe.destroy_node()
+
+
+def test_a_compass_with_the_answered_stamp_keeps_a_robot_fresh_and_is_no_new_step(ctx):
+    # The lockstep world's keepalive while it waits for a slow robot: the compass of the step
+    # the robot already answered, again. No second answer, no stop while it comes; the stop
+    # once it stops coming.
+    robot = RobotNode(namespace='/robot_0', context=ctx, parameter_overrides=[
+        Parameter('behaviour', value='aggregation'), Parameter('stale_after', value=0.3)])
+    probe = Node('probe', context=ctx)
+    got = []
+    probe.create_subscription(Twist, '/robot_0/cmd_vel', got.append, QOS)
+    rab = probe.create_publisher(Float64MultiArray, '/robot_0/rab', QOS)
+    imu = probe.create_publisher(Imu, '/robot_0/imu', QOS)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(robot)
+    ex.add_node(probe)
+    assert _spin(ex, lambda: rab.get_subscription_count() and robot.cmd_pub
+                 .get_subscription_count(), timeout=10)
+    compass = convert.fill_imu(Imu(), 0.0, (7, 0))
+    rab.publish(convert.table(np.array([[5.0, 0.5, convert.ROBOT]]), convert.RAB_COLUMNS))
+    imu.publish(compass)
+    assert _spin(ex, lambda: len(got) >= 1, timeout=10)
+    for _ in range(8):                      # 0.8 s of keepalives, stale_after is 0.3 s
+        imu.publish(compass)
+        _spin(ex, lambda: False, timeout=0.1)
+    assert len(got) == 1 and not robot.stopped
+    assert _spin(ex, lambda: len(got) >= 2, timeout=10)   # keepalives over: it stops
+    assert got[1].linear.x == 0.0 and got[1].angular.z == 0.0 and robot.stopped
+    ex.shutdown()
+    robot.destroy_node()
+    probe.destroy_node()
