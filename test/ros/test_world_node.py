@@ -116,7 +116,9 @@ def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
     fake.destroy_node()
 
 
-def test_robot_stops_when_sensing_goes_stale(ctx):
+def _robot_and_probe(ctx):
+    """An aggregation robot (stale_after 0.3 s) matched with a probe that feeds its rab and
+    imu and collects its cmd_vel: (robot, probe, executor, commands, rab pub, imu pub)."""
     robot = RobotNode(namespace='/robot_0', context=ctx, parameter_overrides=[
         Parameter('behaviour', value='aggregation'), Parameter('stale_after', value=0.3)])
     probe = Node('probe', context=ctx)
@@ -129,6 +131,17 @@ def test_robot_stops_when_sensing_goes_stale(ctx):
     ex.add_node(probe)
     assert _spin(ex, lambda: rab.get_subscription_count() and robot.cmd_pub
                  .get_subscription_count(), timeout=10)
+    return robot, probe, ex, got, rab, imu
+
+
+def _close(ex, *nodes):
+    ex.shutdown()
+    for node in nodes:
+        node.destroy_node()
+
+
+def test_robot_stops_when_sensing_goes_stale(ctx):
+    robot, probe, ex, got, rab, imu = _robot_and_probe(ctx)
     rows = np.array([[5.0, 0.5, convert.ROBOT]])   # one neighbour 5 m away, ahead-left
     good = serialize_message(convert.table(rows, convert.RAB_COLUMNS))
     rab.publish(good[:-12])                         # malformed: ignored, no answer
@@ -144,27 +157,14 @@ def test_robot_stops_when_sensing_goes_stale(ctx):
     assert _spin(ex, lambda: len(got) >= 2, timeout=10)
     assert time.monotonic() - start >= 0.2
     assert got[1].linear.x == 0.0 and got[1].angular.z == 0.0
-    ex.shutdown()
-    robot.destroy_node()
-    probe.destroy_node()
+    _close(ex, robot, probe)
 
 
 def test_a_compass_with_the_answered_stamp_keeps_a_robot_fresh_and_is_no_new_step(ctx):
     # The lockstep world's keepalive while it waits for a slow robot: the compass of the step
     # the robot already answered, again. No second answer, no stop while it comes; the stop
     # once it stops coming.
-    robot = RobotNode(namespace='/robot_0', context=ctx, parameter_overrides=[
-        Parameter('behaviour', value='aggregation'), Parameter('stale_after', value=0.3)])
-    probe = Node('probe', context=ctx)
-    got = []
-    probe.create_subscription(Twist, '/robot_0/cmd_vel', got.append, QOS)
-    rab = probe.create_publisher(Float64MultiArray, '/robot_0/rab', QOS)
-    imu = probe.create_publisher(Imu, '/robot_0/imu', QOS)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(robot)
-    ex.add_node(probe)
-    assert _spin(ex, lambda: rab.get_subscription_count() and robot.cmd_pub
-                 .get_subscription_count(), timeout=10)
+    robot, probe, ex, got, rab, imu = _robot_and_probe(ctx)
     compass = convert.fill_imu(Imu(), 0.0, (7, 0))
     rab.publish(convert.table(np.array([[5.0, 0.5, convert.ROBOT]]), convert.RAB_COLUMNS))
     imu.publish(compass)
@@ -175,6 +175,4 @@ def test_a_compass_with_the_answered_stamp_keeps_a_robot_fresh_and_is_no_new_ste
     assert len(got) == 1 and not robot.stopped
     assert _spin(ex, lambda: len(got) >= 2, timeout=10)   # keepalives over: it stops
     assert got[1].linear.x == 0.0 and got[1].angular.z == 0.0 and robot.stopped
-    ex.shutdown()
-    robot.destroy_node()
-    probe.destroy_node()
+    _close(ex, robot, probe)
