@@ -176,3 +176,33 @@ def test_a_compass_with_the_answered_stamp_keeps_a_robot_fresh_and_is_no_new_ste
     assert _spin(ex, lambda: len(got) >= 2, timeout=10)   # keepalives over: it stops
     assert got[1].linear.x == 0.0 and got[1].angular.z == 0.0 and robot.stopped
     _close(ex, robot, probe)
+
+
+def test_recorder_topics_that_name_no_robot_topic(ctx, tmp_path, monkeypatch):
+    # --topics patterns outside the robots' own topics: one that matches a topic present in
+    # the graph starts the recording after 1 s without new topics; one that matches nothing
+    # is given up after EXTRA_WAIT with a warning naming it (the world must not wait forever).
+    from swarm_polar.nodes import metrics
+    monkeypatch.setattr(metrics, 'EXTRA_WAIT', 1.5)
+    overrides = [Parameter('behaviour', value='aggregation'), Parameter('robots', value=2)]
+    found = metrics.MetricsNode(str(tmp_path / 'a.mcap'), topics=['/swarm/ev*'], context=ctx,
+                                parameter_overrides=overrides)
+    typo = metrics.MetricsNode(str(tmp_path / 'b.mcap'), topics=['/robt_*'], context=ctx,
+                               parameter_overrides=overrides)
+    warned = []
+    typo.get_logger().warning = lambda text, **kw: warned.append(text)
+    assert found.expected == [] and typo.expected == []
+    robots = metrics.MetricsNode(str(tmp_path / 'c.mcap'), topics=['/robot_*/cmd_vel'],
+                                 context=ctx, parameter_overrides=overrides)
+    assert robots.expected == ['/robot_0/cmd_vel', '/robot_1/cmd_vel']   # waited for
+    robots.destroy_node()
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(found)
+    ex.add_node(typo)
+    start = time.monotonic()
+    assert _spin(ex, lambda: found.observing, timeout=10)
+    assert '/swarm/events' in found.extra and time.monotonic() - start >= 1.0
+    assert not typo.observing
+    assert _spin(ex, lambda: typo.observing, timeout=10)
+    assert len(warned) == 1 and '/robt_*' in warned[0]
+    _close(ex, found, typo)
