@@ -76,7 +76,8 @@ def main():
     args = parser.parse_args()
     print(describe(), flush=True)
     print(f"{'N':>4}{'P':>5}{'iters':>7}{'ok':>4}{'steps/s':>9}{'run s':>8}{'total s':>9}"
-          f"{'discovery s':>13}{'MB/proc':>9}{'CPU s/proc':>11}", flush=True)
+          f"{'start+stop s':>14}{'discovery s':>13}{'MB/proc':>9}{'CPU s/proc':>11}",
+          flush=True)
     cases = [(10, 1, args.iterations), (10, 4, args.iterations), (10, 10, args.iterations),
              (100, 1, args.big_iterations), (100, 4, args.big_iterations)]
     if not args.skip_100_processes:
@@ -86,7 +87,8 @@ def main():
         r = run(n, p, iters)
         results[(n, p)] = r
         print(f"{n:>4}{p:>5}{iters:>7}{'y' if r['ok'] else 'N':>4}{r['steps_per_s']:>9.1f}"
-              f"{r['run_seconds']:>8.1f}{r['wall_total']:>9.1f}{r['discovery'] or 0:>13.1f}"
+              f"{r['run_seconds']:>8.1f}{r['wall_total']:>9.1f}"
+              f"{r['wall_total'] - r['run_seconds']:>14.1f}{r['discovery'] or 0:>13.1f}"
               f"{r['rss_mb_per_proc']:>9.0f}{r['cpu_s_per_proc']:>11.1f}", flush=True)
     # Recording overhead, same run with and without --record (N = 100, 4 processes).
     tmp = tempfile.mkdtemp()
