@@ -19,6 +19,7 @@ from test_processes import ClockProbe
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
+from swarm_polar.core.timebase import step_stamp
 from swarm_polar.recording import mcap_io, replay
 from swarm_polar.recording.schemas import schema_text
 from swarm_polar.sim import scenarios
@@ -47,14 +48,19 @@ def test_independent_reader_gets_every_message(recorded):
     path, doc, _ = recorded
     counts = collections.Counter()
     last = {}
+    compass_stamps = []
     for m in read_ros2_messages(str(path)):
         counts[m.channel.topic] += 1
         last[m.channel.topic] = m.ros_msg
+        if m.channel.topic == '/robot_0/imu':
+            compass_stamps.append((m.ros_msg.header.stamp.sec, m.ros_msg.header.stamp.nanosec))
     for topic in ('/clock', '/swarm/poses', '/swarm/metrics', '/tf'):
         assert counts[topic] == STEPS + 1, topic
     assert counts['/swarm/commands'] == STEPS
     assert counts['/robot_0/cmd_vel'] == STEPS and counts['/robot_0/rab'] == STEPS
-    assert counts['/robot_0/imu'] == STEPS
+    # every step's compass, in order (a lockstep keepalive, if a step waited, repeats one)
+    assert sorted(set(compass_stamps)) == [step_stamp(k, 0.22) for k in range(STEPS)]
+    assert compass_stamps == sorted(compass_stamps)
     assert json.loads(last['/swarm/events'].data)['event'] == 'finished'
     assert len(last['/tf'].transforms) == 8
     # The recorded ground truth is the world's final state.
