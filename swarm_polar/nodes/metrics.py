@@ -77,6 +77,8 @@ class MetricsNode(Node):
         behaviour = behaviours.get(self.params.behaviour)
         self.expected = [t for i in range(self.params.robots)
                          for t in robot_topics(robot_name(i), behaviour) if self.wanted(t)]
+        self.others = [p for p in self.patterns   # patterns that name no robot topic
+                       if not any(fnmatch.fnmatch(t, p) for t in self.expected)]
         self.observing = False
         self.matched_at = None
         self.started = self.last_new = time.monotonic()
@@ -146,23 +148,19 @@ class MetricsNode(Node):
             self.last_new = now
         if self.observing:
             return
-        missing = [t for t in self.expected
-                   if t not in self.extra or self.extra[t].get_publisher_count() == 0]
-        others = [p for p in self.patterns
-                  if not any(fnmatch.fnmatch(t, p) for t in self.expected)]
-        found = all(any(fnmatch.fnmatch(n, p) for n in self.extra) for p in others)
-        if missing or not found:
+        absent = [t for t in self.expected
+                  if t not in self.extra or self.extra[t].get_publisher_count() == 0]
+        absent += [p for p in self.others if not any(fnmatch.fnmatch(n, p) for n in self.extra)]
+        if absent:
             self.matched_at = None
         elif self.matched_at is None:
             self.matched_at = now
         # Matched is the reader's side; the robot's writer learns of this reader at about the
         # same time, not necessarily before: give it SETTLE s (other patterns: 1 s quiet).
         if self.matched_at is not None and now - self.matched_at > SETTLE and (
-                not others or now - self.last_new > 1.0):
+                not self.others or now - self.last_new > 1.0):
             self.observe()
-        elif now - self.started > EXTRA_WAIT:
-            absent = missing + [p for p in others
-                                if not any(fnmatch.fnmatch(n, p) for n in self.extra)]
+        elif absent and now - self.started > EXTRA_WAIT:   # (none absent: SETTLE is near)
             self.get_logger().warning(
                 f'recording without waiting longer for {len(absent)} requested topic(s) '
                 f'(e.g. {absent[0]}): not published within {EXTRA_WAIT:.0f} s')
