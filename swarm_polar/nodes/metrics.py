@@ -160,10 +160,11 @@ class MetricsNode(Node):
         if self.matched_at is not None and now - self.matched_at > SETTLE and (
                 not self.others or now - self.last_new > 1.0):
             self.observe()
-        elif absent and now - self.started > EXTRA_WAIT:   # (none absent: SETTLE is near)
-            self.get_logger().warning(
-                f'recording without waiting longer for {len(absent)} requested topic(s) '
-                f'(e.g. {absent[0]}): not published within {EXTRA_WAIT:.0f} s')
+        elif now - self.started > EXTRA_WAIT:   # never hold the world longer than this
+            if absent:
+                self.get_logger().warning(
+                    f'recording without waiting longer for {len(absent)} requested topic(s) '
+                    f'(e.g. {absent[0]}): not published within {EXTRA_WAIT:.0f} s')
             self.observe()
 
     def done(self):
