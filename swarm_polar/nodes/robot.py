@@ -59,6 +59,9 @@ class StepBatch:
         self.idle = idle
         self.watch_period = None
         self.last_watch = 0.0
+        # Replies are serialized together (wire.py), a robot's from its own row only.
+        self.twist_wire = wire.TwistEncoder()
+        self.payload_wire = wire.vector_encoder()
 
     def start(self, node, watch_period):
         """Create the process's one timer (on its first robot): idle flush and watchdog."""
@@ -87,19 +90,32 @@ class StepBatch:
             for node in self.members:
                 node.watch()
 
+    def join(self, node):
+        """Add a robot; robots with equal parameters share one robot_step (node.group)."""
+        node.group = next((m.group for m in self.members if m.params == node.params),
+                          len(self.members))
+        self.members.append(node)
+
     def flush(self):
-        """Evaluate the ready robots (one robot_step per distinct parameter set) and reply."""
+        """Evaluate the ready robots (one robot_step per parameter group) and reply."""
         ready, self.ready = self.ready, {}
-        while ready:
-            params = next(iter(ready)).params
-            nodes = [node for node in ready if node.params == params]
-            same = [ready.pop(node) for node in nodes]
-            obs = convert.observations([rab for rab, _ in same],
-                                       [compass for _, compass in same], nodes[0].behaviour)
+        groups = {}
+        for node, readings in ready.items():
+            groups.setdefault(node.group, []).append((node, readings))
+        for same in groups.values():
+            nodes = [node for node, _ in same]
+            first = nodes[0]
+            obs = convert.observations([rab for _, (rab, _) in same],
+                                       [compass for _, (_, compass) in same], first.behaviour)
             memory = np.stack([node.memory for node in nodes])
-            v, omega, payload, memory = behaviours.robot_step(obs, memory, params)
+            v, omega, payload, memory = behaviours.robot_step(obs, memory, first.params)
+            twists = self.twist_wire.encode_many(v, omega)
+            width = payload.shape[-1]
+            payloads = (self.payload_wire.encode_split(payload.ravel(),
+                                                       range(0, payload.size + 1, width))
+                        if width else [None] * len(nodes))
             for k, node in enumerate(nodes):
-                node.reply(v[k], omega[k], payload[k], memory[k])
+                node.reply(twists[k], payloads[k], memory[k])
 
 
 class RobotNode(Node):
@@ -123,7 +139,7 @@ class RobotNode(Node):
         self.compass = None
         self.pending = None
         self.batch = StepBatch() if batch is None else batch
-        self.batch.members.append(self)
+        self.batch.join(self)
         self.last_sensing = time.monotonic()
         self.stopped = True
         self.steps = 0
@@ -142,7 +158,6 @@ class RobotNode(Node):
             self.broadcast_pub = self.create_publisher(
                 Float64MultiArray, 'broadcast', QOS,
                 event_callbacks=self.count_readers('broadcast'))
-            self.payload_wire = wire.vector_encoder()
         self.stale_checks = 0   # watchdog checks in a row that found the sensing stale
         self.answered_stamp = None   # (sec, nanosec) of the last step handed to the batch
         if len(self.batch.members) == 1:   # one timer per process, not per robot
@@ -191,16 +206,15 @@ class RobotNode(Node):
         self.answered_stamp = compass[2:]
         self.batch.add(self, rab, compass)
 
-    def reply(self, v, omega, payload, memory):
-        """Publish the command (and broadcast) the behaviour computed for this robot."""
+    def reply(self, twist, payload, memory):
+        """Publish the command (serialized Twist) and broadcast (serialized payload, or None)
+        the behaviour computed for this robot."""
         self.memory = memory
-        reply = (self.payload_wire.encode(payload) if self.broadcast_pub else None,
-                 self.twist_wire.encode(float(v), float(omega)))
         self.last_sensing = time.monotonic()
         self.stale_checks = 0
         self.steps += 1
         self.stopped = False
-        self.pending = reply
+        self.pending = (payload, twist)
         self.flush()
 
     def flush(self):

@@ -98,6 +98,20 @@ class ArrayEncoder:
         values = np.ascontiguousarray(values, dtype='<f8')
         return self.header(values.shape) + values.tobytes()
 
+    def encode_split(self, rows, bounds):
+        """
+        Bytes of the tables rows[bounds[k]:bounds[k + 1]] for every k, the same as encode()
+        of each (one conversion of the data for all of them).
+        """
+        rows = np.ascontiguousarray(rows, dtype='<f8')
+        tail = rows.shape[1:]
+        data = rows.tobytes()
+        size = 8 * int(np.prod(tail))
+        header = self.header
+        edges = np.asarray(bounds).tolist()
+        return [header((stop - start,) + tail) + data[start * size:stop * size]
+                for start, stop in zip(edges[:-1], edges[1:])]
+
 
 def table_encoder(columns, rows_label='rows'):
     """Encoder of (M, C) tables with these column names (convert.table's layout)."""
@@ -183,6 +197,15 @@ class CompassEncoder:
         PAIR.pack_into(buf, self.zw_at, z, w)
         return bytes(buf)
 
+    def encode_headings(self, theta, stamp):
+        """[encode(theta[k], stamp) for every k], converted together."""
+        z, w = yaw_to_quaternion(np.asarray(theta, dtype=float))
+        buf, at = self.template, self.zw_at
+        STAMP.pack_into(buf, self.stamp_at, *stamp)
+        head, tail = bytes(buf[:at]), bytes(buf[at + 16:])
+        pairs = np.column_stack([z, w]).astype('<f8').tobytes()
+        return [head + pairs[16 * k:16 * k + 16] + tail for k in range(len(z))]
+
 
 @functools.cache
 def _compass_layout():
@@ -224,6 +247,17 @@ class TwistEncoder:
         FLOAT.pack_into(buf, self.at, v)
         FLOAT.pack_into(buf, self.at + 40, omega)
         return bytes(buf)
+
+    def encode_many(self, v, omega):
+        """[encode(v[k], omega[k]) for every k], converted together."""
+        v = np.ascontiguousarray(v, dtype='<f8')
+        omega = np.ascontiguousarray(omega, dtype='<f8')
+        at, size = self.at, len(self.template)
+        out = np.frombuffer(bytes(self.template) * len(v), np.uint8).reshape(len(v), size).copy()
+        out[:, at:at + 8] = v.reshape(-1, 1).view(np.uint8)
+        out[:, at + 40:at + 48] = omega.reshape(-1, 1).view(np.uint8)
+        data = out.tobytes()
+        return [data[k * size:(k + 1) * size] for k in range(len(v))]
 
 
 @functools.cache

@@ -46,7 +46,6 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar.core import behaviours, kinematics
-from swarm_polar.core.angles import yaw_to_quaternion
 from swarm_polar.core.params import SwarmParams, WorldParams
 from swarm_polar.core.timebase import step_stamp
 from swarm_polar.nodes import convert
@@ -76,6 +75,31 @@ def robot_topics(name, behaviour):
     if behaviour.PAYLOAD:
         topics[f'/{name}/broadcast'] = (Float64MultiArray, 'robot')
     return topics
+
+
+def rab_rows(obs, n_payload):
+    """
+    Every robot's rab table of a step (swarm 0 of obs), one after the other: the robots it
+    senses in index order, then the beacons it senses in index order.
+
+    :returns: rows (K, 3 + n_payload) with columns convert.rab_columns (range, bearing,
+        landmark: convert.ROBOT or the beacon's index, payload: NaN for a beacon), and bounds
+        (N + 1,): robot i's table is rows[bounds[i]:bounds[i + 1]]
+    """
+    owner, range_, bearing, payload = obs.neighbours.listed(0)
+    b_owner, beacon = np.nonzero(obs.landmark_valid[0])
+    n = obs.heading.shape[-1]
+    rows = np.empty((len(owner) + len(b_owner), 3 + n_payload))
+    k = len(owner)
+    rows[:k, 0], rows[:k, 1], rows[:k, 2], rows[:k, 3:] = range_, bearing, convert.ROBOT, payload
+    rows[k:, 0] = obs.landmark_range[0][b_owner, beacon]
+    rows[k:, 1] = obs.landmark_bearing[0][b_owner, beacon]
+    rows[k:, 2], rows[k:, 3:] = beacon, np.nan
+    whose = np.concatenate([owner, b_owner])
+    order = np.argsort(whose, kind='stable')   # each robot's neighbours, then its beacons
+    bounds = np.zeros(n + 1, dtype=np.intp)
+    np.cumsum(np.bincount(whose, minlength=n), out=bounds[1:])
+    return rows[order], bounds
 
 
 class WorldNode(Node):
@@ -264,35 +288,21 @@ class WorldNode(Node):
     def publish_sensing(self):
         """Publish compass and RAB readings of the current step to every live robot."""
         p = self.params
-        obs = self.sensing.sense(self.poses, self.payload, self.alive,
-                                 time=None)
-        nb = obs.neighbours
-        n = p.robots
-        cols = [nb.range[0], nb.bearing_all()[0], np.full((n, n), convert.ROBOT)]
-        cols += [nb.payload_all(c)[0] for c in range(self.n_payload)]
-        robots = np.stack(cols, axis=-1)                        # (N, N, C)
-        valid = nb.valid[0]
-        n_lm = obs.landmark_range.shape[-1]
-        lm = np.concatenate([
-            np.stack([obs.landmark_range[0], obs.landmark_bearing[0],
-                      np.broadcast_to(np.arange(n_lm, dtype=float), (n, n_lm))], axis=-1),
-            np.full((n, n_lm, self.n_payload), np.nan)], axis=-1)  # (N, L, C)
-        # every robot's rows (neighbours, then beacons) one after the other, and their bounds
-        seen = np.concatenate([valid, obs.landmark_valid[0]], axis=1)
-        rows = np.concatenate([robots, lm], axis=1)[seen]
-        bounds = np.concatenate([[0], np.cumsum(seen.sum(axis=1))])
+        obs = self.sensing.sense(self.poses, self.payload, self.alive, time=None)
+        rows, bounds = rab_rows(obs, self.n_payload)
         stamp = step_stamp(self.step_index, p.t_s)
         self.got_cmd[:] = False
         self.got_payload[:] = False
-        live = np.flatnonzero(self.alive[0])
+        live = np.flatnonzero(self.alive[0]).tolist()
         self.answers, self.expected = 0, len(live) * (2 if self.n_payload else 1)
         self.sent_at = time.monotonic()
-        z, w = yaw_to_quaternion(self.poses[0, :, 2])
-        compass_sent = self.compass_sent
+        compasses = self.compass_wire.encode_headings(self.poses[0, :, 2], stamp)
+        tables = self.rab_wire.encode_split(rows, bounds)
+        self.compass_sent = compasses
+        imu_pubs, rab_pubs = self.imu_pubs, self.rab_pubs
         for i in live:
-            compass_sent[i] = compass = self.compass_wire.encode_quaternion(z[i], w[i], stamp)
-            self.imu_pubs[i].publish(compass)
-            self.rab_pubs[i].publish(self.rab_wire.encode(rows[bounds[i]:bounds[i + 1]]))
+            imu_pubs[i].publish(compasses[i])
+            rab_pubs[i].publish(tables[i])
 
     def advance(self):
         """Apply the commands, integrate one step, publish the new state."""

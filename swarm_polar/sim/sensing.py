@@ -138,6 +138,24 @@ class GeometryReadings(Readings):
         b = np.arange(len(self.source))[:, None]
         return self.source[b, j]
 
+    def listed(self, b=0):
+        """
+        Swarm b's valid readings one after the other, robot by robot, in column order (what
+        the world sends each robot): (owner (K,), range (K,), bearing (K,), payload (K, P)).
+        The values of range/bearing_all()/payload_all()[b][valid[b]], with the bearings and
+        payloads computed for these readings only.
+        """
+        i, m = np.nonzero(self.valid[b])
+        if self.dx is not None:
+            dx, dy = self.dx[b][i, m], self.dy[b][i, m]
+        else:   # all pairs from the positions: column m is robot m
+            x, y = self.xy[b, :, 0], self.xy[b, :, 1]
+            dx, dy = x[m] - x[i], y[m] - y[i]
+        noise = None if self.noise is None else self.noise[b][i, m]
+        bearing = self._bearing(dx, dy, self.theta[b][i], noise)
+        j = m if self.neighbour is None else self.neighbour[b][i, m]
+        return i, self.range[b][i, m], bearing, self.source[b][j]
+
     def payload_all(self, column):
         """Payload column of all readings (B, N, M)."""
         src = self.source[..., column]

@@ -7,7 +7,7 @@ import pytest
 
 from swarm_polar.core import behaviours
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.nodes import convert
+from swarm_polar.nodes import convert, wire
 from swarm_polar.nodes.robot import StepBatch
 
 
@@ -20,9 +20,11 @@ class FakeRobot:
         self.memory = behaviours.initial_memory(params.behaviour, ())
         self.replies = []
 
-    def reply(self, v, omega, payload, memory):
+    def reply(self, twist, payload, memory):
+        """Keep the reply's numbers, read back from the bytes StepBatch serialized."""
         self.memory = memory
-        self.replies.append((float(v), float(omega), np.array(payload)))
+        values = np.zeros(0) if payload is None else wire.decode_array(payload)[1]
+        self.replies.append(wire.decode_twist(twist) + (values,))
 
 
 def readings(behaviour, g, m):
@@ -46,12 +48,13 @@ def test_a_batch_gives_each_robot_what_it_computes_alone(behaviour):
     for rab, compass in data:
         robot = FakeRobot(params)
         batch = StepBatch()
-        batch.members = [robot]
+        batch.join(robot)
         batch.add(robot, rab, compass)            # a batch of one evaluates at once
         alone.append(robot.replies[0])
     robots = [FakeRobot(params) for _ in data]
     batch = StepBatch()
-    batch.members = list(robots)
+    for robot in robots:
+        batch.join(robot)
     for robot, (rab, compass) in zip(robots[:-1], data[:-1]):
         batch.add(robot, rab, compass)
     assert all(not r.replies for r in robots)      # waits for the last robot
@@ -69,7 +72,8 @@ def test_partial_flush_and_a_robot_ahead():
     g = np.random.default_rng(3)
     robots = [FakeRobot(params) for _ in range(3)]
     batch = StepBatch()
-    batch.members = list(robots)
+    for robot in robots:
+        batch.join(robot)
     first = readings('aggregation', g, 4)
     batch.add(robots[0], *first)
     batch.add(robots[1], *readings('aggregation', g, 4))

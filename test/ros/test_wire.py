@@ -130,3 +130,25 @@ def test_malformed_bytes_are_value_errors():
         wire.decode_twist(serialize_message(Twist())[:20])
     with pytest.raises(ValueError, match='malformed Twist'):
         wire.decode_twist(serialize_message(Twist())[:-1])
+
+
+def test_batched_encoders_give_each_item_the_bytes_of_the_single_encoders():
+    """What the world and a robot process serialize together is, message for message, what
+    the one-message encoders (checked against rclpy above) give."""
+    g = np.random.default_rng(11)
+    table = wire.table_encoder(convert.RAB_COLUMNS + ('rank',))
+    rows = g.normal(size=(40, 4))
+    bounds = [0, 0, 1, 9, 9, 23, 40]                 # empty tables too
+    assert table.encode_split(rows, bounds) == [
+        table.encode(rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
+    compass = wire.CompassEncoder()
+    theta = np.concatenate([g.uniform(-7, 7, 30), [0.0, np.pi, -np.pi]])
+    assert compass.encode_headings(theta, (41, 5)) == [compass.encode(t, (41, 5)) for t in theta]
+    twist = wire.TwistEncoder()
+    v, omega = g.normal(size=12), g.normal(size=(12, 2))[:, 1]   # a strided column too
+    assert twist.encode_many(v, omega) == [twist.encode(a, b) for a, b in zip(v, omega)]
+    assert twist.encode_many(np.zeros(0), np.zeros(0)) == []
+    payload = wire.vector_encoder()
+    values = g.normal(size=(5, 2))
+    assert payload.encode_split(values.ravel(), range(0, 11, 2)) == [
+        payload.encode(row) for row in values]

@@ -18,9 +18,12 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
+from swarm_polar.core.params import SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes.robot import RobotNode
-from swarm_polar.nodes.world import EVENTS_QOS, QOS, WorldNode
+from swarm_polar.nodes.world import EVENTS_QOS, QOS, WorldNode, rab_rows
+from swarm_polar.sim import scenarios
+from swarm_polar.sim.sensing import SensingModel
 
 
 @pytest.fixture
@@ -29,6 +32,39 @@ def ctx(ros_env):
     rclpy.init(context=context)
     yield context
     rclpy.shutdown(context=context)
+
+
+@pytest.mark.parametrize('robots, noisy', [(60, False), (60, True), (450, True)])
+def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
+    """The world's tables, robot by robot, from the full (B, N, M) reading arrays: the
+    neighbours it senses in column order, then its beacons; dense pairs and (450 robots with
+    noise) the tree's neighbour lists; nobody senses a failed robot."""
+    extra = {'range_noise': 0.05, 'bearing_noise': 0.02, 'dropout': 0.2} if noisy else {}
+    p = SwarmParams(behaviour='flocking', robots=robots, **extra)
+    poses = scenarios.initial_postures(p, p.seed)[None]
+    sensing = SensingModel(p, [p.seed], scenarios.landmarks(p, p.seed)[None])
+    payload = np.random.default_rng(1).normal(size=(1, robots, 4))
+    alive = np.ones((1, robots), dtype=bool)
+    alive[0, [2, 5]] = False
+    obs = sensing.sense(poses, payload, alive, time=None)
+    rows, bounds = rab_rows(obs, 4)
+    nb = obs.neighbours
+    assert len(bounds) == robots + 1 and bounds[-1] == len(rows)
+    for i in range(robots):
+        seen = nb.valid[0, i]
+        robot_rows = np.column_stack([nb.range[0, i][seen], nb.bearing_all()[0, i][seen],
+                                      np.full(seen.sum(), convert.ROBOT)]
+                                     + [nb.payload_all(c)[0, i][seen] for c in range(4)])
+        lm = np.flatnonzero(obs.landmark_valid[0, i])
+        beacon_rows = np.column_stack([obs.landmark_range[0, i, lm],
+                                       obs.landmark_bearing[0, i, lm], lm,
+                                       np.full((len(lm), 4), np.nan)])
+        expected = np.vstack([robot_rows, beacon_rows])
+        assert np.array_equal(rows[bounds[i]:bounds[i + 1]], expected, equal_nan=True)
+    sensed = (np.broadcast_to(np.arange(robots), nb.valid[0].shape) if nb.neighbour is None
+              else nb.neighbour[0])[nb.valid[0]]
+    assert not np.isin(sensed, [2, 5]).any() and (nb.neighbour is None) == (robots < 400)
+    assert nb.valid[0].sum() > 2 * robots and obs.landmark_valid.any()
 
 
 def _spin(executor, until, timeout=10.0):
