@@ -27,8 +27,8 @@ swarm/poses carries one (N, 3) table x, y, theta per step: the first is the init
 (t = 0), the k-th after k steps; the world waits for `observers` subscribers of it (the
 spawner's monitor, the recorder) before the first step, and never drops a message to them.
 swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected'
-and 'finished' events; the node exits 0 after 'finished', once its subscribers acknowledged
-everything (at most LINGER_MAX s later).
+and 'finished' events; the node exits 0 after 'finished', once its observers acknowledged
+everything (at most LINGER_MAX s later; see linger_over).
 """
 
 import json
@@ -390,6 +390,11 @@ class WorldNode(Node):
         True once the run finished and every subscriber acknowledged what it was sent (a
         reliable writer must outlive its readers' repairs: a recorder that lagged behind a
         burst would otherwise lose steps), or LINGER_MAX seconds after the end.
+
+        A robot's own readings count only when someone besides the robot reads them (a
+        recorder): the robots answered every step, and after the run nobody needs their last
+        readings. (Readers acknowledge when a writer's heartbeat asks, by default every 3 s;
+        the spawner's profile gives the swarm topics' writers 50 ms.)
         """
         if self.state != 'finished':
             return False
@@ -398,7 +403,8 @@ class WorldNode(Node):
             return True
         live = np.flatnonzero(self.alive[0])   # a failed robot's process may be gone
         pubs = [self.clock_pub, self.poses_pub, self.commands_pub, self.events_pub]
-        pubs += [self.rab_pubs[i] for i in live] + [self.imu_pubs[i] for i in live]
+        pubs += [pub for i in live for pub in (self.rab_pubs[i], self.imu_pubs[i])
+                 if pub.get_subscription_count() > 1]
         return waited > 0.2 and all(pub.wait_for_all_acked(NOW) for pub in pubs)
 
 

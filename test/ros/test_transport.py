@@ -1,12 +1,17 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The spawner's localhost-over-UDP setting: no shared memory, still meets LOCALHOST nodes."""
+"""
+The spawner's Fast DDS profile: what LOCALHOST does (meets LOCALHOST nodes), shared memory
+only when asked, no lost datagrams, quick discovery of a late participant, prompt
+acknowledgements on the swarm topics.
+"""
 
 import subprocess
 import sys
+import time
 
-from ros_helpers import ROOT, spawn
-from swarm_polar.spawner import LOCALHOST_UDP_PROFILE, localhost_over_udp, PROFILES_ENV
+from ros_helpers import reap, ROOT, spawn
+from swarm_polar.spawner import localhost_profile, PROFILES_ENV, use_localhost_profile
 
 # Publishes a few messages once matched, reports whether it maps a Fast DDS shared-memory segment.
 TALKER = r'''
@@ -40,6 +45,13 @@ print('heard' if got else 'silence')
 '''
 
 
+def _profiled(ros_env, tmp_path, name, shared_memory, announce=True):
+    """ros_env with the spawner's profile, as the spawner sets it for a LOCALHOST range."""
+    env = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    assert use_localhost_profile(env, str(tmp_path / name), shared_memory, announce)
+    return env
+
+
 def test_only_a_localhost_range_without_user_transports_is_changed(tmp_path):
     profile = str(tmp_path / 'p.xml')
     for env in ({'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'},
@@ -47,28 +59,111 @@ def test_only_a_localhost_range_without_user_transports_is_changed(tmp_path):
                 {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
                  'FASTDDS_BUILTIN_TRANSPORTS': 'SHM'}):
         before = dict(env)
-        assert not localhost_over_udp(env, profile) and env == before
+        assert not use_localhost_profile(env, profile, True, True) and env == before
     env = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
-    assert localhost_over_udp(env, profile)
+    assert use_localhost_profile(env, profile, False, True)
     assert env == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT', PROFILES_ENV: profile}
-    assert open(profile).read() == LOCALHOST_UDP_PROFILE
+    assert open(profile).read() == localhost_profile(False, True)
+    assert 'SHM' in localhost_profile(True, False) and 'SHM' not in localhost_profile(False, True)
 
 
-def test_a_udp_only_participant_maps_no_shared_memory_and_meets_localhost(tmp_path, ros_env):
+def test_profile_participants_use_shared_memory_as_told_and_meet_localhost(tmp_path, ros_env):
     # ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST alone makes rmw_fastrtps add shared memory; the
-    # profile's participant must not use it (the spawner exits without a DDS teardown), and
-    # must still meet a node with the default LOCALHOST setup (the world, the robots).
-    udp = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    assert localhost_over_udp(udp, str(tmp_path / 'p.xml'))
+    # UDP-only profile must not use it (the spawner exits without a DDS teardown), the other
+    # must (the speed of the robots' messages), and both must still meet a node with the
+    # default LOCALHOST setup (a world or robots started by hand).
+    udp = _profiled(ros_env, tmp_path, 'udp.xml', shared_memory=False)
+    shm = _profiled(ros_env, tmp_path, 'shm.xml', shared_memory=True)
     plain = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    for talker_env, listener_env, shm in ((udp, plain, 'no-shm'), (plain, udp, 'shm')):
+    for talker_env, listener_env, mapped in ((udp, plain, 'no-shm'), (plain, udp, 'shm'),
+                                             (shm, plain, 'shm'), (udp, shm, 'no-shm')):
         listener = subprocess.Popen([sys.executable, '-c', LISTENER], env=listener_env,
                                     stdout=subprocess.PIPE, text=True)
         talker = subprocess.run([sys.executable, '-c', TALKER], env=talker_env,
                                 capture_output=True, text=True, timeout=60)
         heard = listener.communicate(timeout=60)[0].split()
-        assert talker.stdout.split() == ['matched', shm], talker.stderr[-2000:]
+        assert talker.stdout.split() == ['matched', mapped], talker.stderr[-2000:]
         assert heard == ['heard']
+
+
+# Publishes one event on /swarm/events to a reader in another process once matched and
+# reports how long the reader took to acknowledge it.
+WRITER = r'''
+import time, rclpy
+from std_msgs.msg import String
+from rclpy.duration import Duration
+from swarm_polar.nodes.world import EVENTS_QOS
+rclpy.init()
+node = rclpy.create_node('writer')
+pub = node.create_publisher(String, '/swarm/events', EVENTS_QOS)
+end = time.monotonic() + 30
+while pub.get_subscription_count() == 0 and time.monotonic() < end:
+    time.sleep(0.01)
+time.sleep(0.3)
+pub.publish(String(data='finished'))
+sent = time.monotonic()
+acked = pub.wait_for_all_acked(Duration(seconds=10))
+print(time.monotonic() - sent if acked else 'never')
+'''
+
+EVENT_READER = r'''
+import time, rclpy
+from std_msgs.msg import String
+from swarm_polar.nodes.world import EVENTS_QOS
+rclpy.init()
+node = rclpy.create_node('event_reader')
+got = []
+node.create_subscription(String, '/swarm/events', got.append, EVENTS_QOS)
+end = time.monotonic() + 40
+while not got and time.monotonic() < end:
+    rclpy.spin_once(node, timeout_sec=0.05)
+time.sleep(1.0)
+'''
+
+
+def test_swarm_topics_are_acknowledged_promptly(tmp_path, ros_env):
+    # A reader acknowledges a sample only when the writer's heartbeat asks, and the world
+    # waits for its observers' acknowledgements before it leaves: ~1.1 s after a lone sample
+    # here with Fast DDS's defaults, 2.5-3 s after a 100-robot run. The profile's 50 ms
+    # heartbeat on the swarm topics' writers: ~0.05 s.
+    reader = subprocess.Popen([sys.executable, '-c', EVENT_READER],
+                              env=_profiled(ros_env, tmp_path, 'monitor.xml', False))
+    try:
+        writer = subprocess.run([sys.executable, '-c', WRITER],
+                                env=_profiled(ros_env, tmp_path, 'world.xml', True),
+                                capture_output=True, text=True, timeout=90)
+    finally:
+        reader.wait(timeout=60)
+    acked = writer.stdout.strip()
+    assert acked not in ('', 'never') and float(acked) < 0.5, writer.stdout + writer.stderr
+
+
+def _timed_lines(proc):
+    """(time.monotonic(), line) of every stderr line of proc, until it exits."""
+    return [(time.monotonic(), line.rstrip()) for line in proc.stderr]
+
+
+def test_a_hundred_robot_run_starts_and_ends_without_waiting_for_dds_timers(tmp_path, ros_env):
+    # With Fast DDS's 5 initial announcements 0.1 s apart, the world (up ~2 s after the
+    # spawner's monitor) met the monitor only at its next periodic announcement: 'connected
+    # after 2.7 s' in every run; with 20 announcements 0.25 s apart, 0.4-0.6 s. And the world
+    # left 2.6-3 s after finishing (waiting for acknowledgements, see above), now ~0.5 s.
+    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
+           str(ROOT / 'config' / 'aggregation.yaml'), '--with-world', '--robots', '100',
+           '--processes', '1', '--iterations', '20']
+    proc = subprocess.Popen(cmd, env=dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        lines = _timed_lines(proc)
+        assert proc.wait(timeout=120) == 0, lines[-20:]
+    finally:
+        reap(proc)
+    [connected] = [float(line.split('after')[1].split('s;')[0]) for _, line in lines
+                   if line.startswith('spawn_swarm: all robots connected after')]
+    [finished] = [t for t, line in lines if '[world]: finished' in line]
+    [reported] = [t for t, line in lines if line.startswith('spawn_swarm: run finished')]
+    assert connected < 1.5, connected
+    assert reported - finished < 1.5, reported - finished
 
 
 def _ros_stamp(line):
@@ -85,8 +180,7 @@ def test_a_hundred_robots_in_one_process_over_the_profile_never_stall(tmp_path, 
     # buffers some were dropped (RcvbufErrors) and every lost sample waited for a reliable
     # repair: the run crawled at 2-4 steps/s and the robots' sensing went stale (> 1 s
     # without a reading) again and again. With the profile's buffers it never does.
-    env = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    assert localhost_over_udp(env, str(tmp_path / 'p.xml'))
+    env = _profiled(ros_env, tmp_path, 'p.xml', shared_memory=False, announce=False)
     r, doc = spawn(env, '--params-file', str(ROOT / 'config' / 'aggregation.yaml'),
                    '--with-world', '--robots', '100', '--processes', '1',
                    '--iterations', '200', json_path=tmp_path / 'run.json', timeout=300)
