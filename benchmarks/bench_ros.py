@@ -25,6 +25,24 @@ SPAWN = [sys.executable, os.path.join(ROOT, 'scripts', 'spawn_swarm.py')]
 DOMAIN = [40]
 
 
+def cpu_ticks():
+    """/proc/stat's first line (user ... steal jiffies of all cores), or None off Linux."""
+    try:
+        with open('/proc/stat') as f:
+            return [int(x) for x in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+
+
+def steal_percent(before, after):
+    """Share of the machine's CPU time the hypervisor gave to other guests in between: on a
+    shared VM the same run is that much slower in wall time (CPU seconds are not)."""
+    if before is None or after is None:
+        return float('nan')
+    d = [b - a for a, b in zip(before, after)]
+    return 100.0 * d[7] / max(sum(d), 1)
+
+
 def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     """One spawner run; returns a dict of figures."""
     DOMAIN[0] += 1
@@ -35,6 +53,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     cmd = SPAWN + ['--params-file', os.path.join(ROOT, 'config', f'{behaviour}.yaml'),
                    '--with-world', '--robots', str(n), '--processes', str(processes),
                    '--iterations', str(iterations), '--json', out, *extra]
+    ticks = cpu_ticks()
     start = time.monotonic()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True)
@@ -52,6 +71,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
             pass
         time.sleep(0.5)
     wall = time.monotonic() - start
+    steal = steal_percent(ticks, cpu_ticks())
     err = proc.stderr.read()
     discovery = None
     for line in err.splitlines():
@@ -63,7 +83,9 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
             'wall_total': wall, 'run_seconds': run_wall, 'steps_per_s': iterations / run_wall,
             'discovery': discovery, 'procs': len(peak_rss),
             'rss_mb_per_proc': (sum(peak_rss.values()) / max(len(peak_rss), 1)) / 2 ** 20,
-            'cpu_s_per_proc': sum(cpu.values()) / max(len(cpu), 1), 'stderr': err,
+            'cpu_s_per_proc': sum(cpu.values()) / max(len(cpu), 1),
+            'cpu_ms_per_step': 1e3 * sum(cpu.values()) / iterations, 'steal': steal,
+            'stderr': err,
             'doc': doc}
 
 
@@ -76,7 +98,8 @@ def main():
     args = parser.parse_args()
     print(describe(), flush=True)
     print(f"{'N':>4}{'P':>5}{'iters':>7}{'ok':>4}{'steps/s':>9}{'run s':>8}{'total s':>9}"
-          f"{'start+stop s':>14}{'discovery s':>13}{'MB/proc':>9}{'CPU s/proc':>11}",
+          f"{'start+stop s':>14}{'discovery s':>13}{'MB/proc':>9}{'CPU s/proc':>11}"
+          f"{'steal %':>9}",
           flush=True)
     cases = [(10, 1, args.iterations), (10, 4, args.iterations), (10, 10, args.iterations),
              (100, 1, args.big_iterations), (100, 4, args.big_iterations)]
@@ -89,14 +112,18 @@ def main():
         print(f"{n:>4}{p:>5}{iters:>7}{'y' if r['ok'] else 'N':>4}{r['steps_per_s']:>9.1f}"
               f"{r['run_seconds']:>8.1f}{r['wall_total']:>9.1f}"
               f"{r['wall_total'] - r['run_seconds']:>14.1f}{r['discovery'] or 0:>13.1f}"
-              f"{r['rss_mb_per_proc']:>9.0f}{r['cpu_s_per_proc']:>11.1f}", flush=True)
-    # Recording overhead, same run with and without --record (N = 100, 4 processes).
+              f"{r['rss_mb_per_proc']:>9.0f}{r['cpu_s_per_proc']:>11.1f}{r['steal']:>9.0f}",
+              flush=True)
+    # Recording overhead: the same run without and with --record (N = 100, 4 processes), back
+    # to back; CPU per step of all processes too, which the machine's steal does not change.
     tmp = tempfile.mkdtemp()
-    plain = results[(100, 4)]
+    plain = run(100, 4, args.big_iterations)
     rec = run(100, 4, args.big_iterations, extra=('--record', os.path.join(tmp, 'r.mcap')))
     slow = plain['steps_per_s'] / rec['steps_per_s'] - 1
     print(f'recording, N = 100, P = 4: {plain["steps_per_s"]:.1f} steps/s without, '
-          f'{rec["steps_per_s"]:.1f} with --record ({100 * slow:+.0f}% slower)', flush=True)
+          f'{rec["steps_per_s"]:.1f} with --record ({100 * slow:+.0f}% slower; steal '
+          f'{plain["steal"]:.0f}% / {rec["steal"]:.0f}%); CPU of all processes '
+          f'{plain["cpu_ms_per_step"]:.1f} / {rec["cpu_ms_per_step"]:.1f} ms a step', flush=True)
     # Realtime mode: how closely the step period is held.
     for n in (10, 100):
         period = realtime_stats(n)
