@@ -21,7 +21,9 @@ Metadata record 'swarm_polar': parameters, engine, version (values JSON-encoded)
 
 import json
 import os
+import struct
 import time
+from io import BytesIO
 from struct import error as struct_error
 
 import numpy as np
@@ -30,6 +32,7 @@ from mcap.reader import make_reader, NonSeekingReader
 from mcap.records import Metadata
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
+from mcap_ros2._cdr import CdrWriter
 from mcap_ros2._dynamic import serialize_dynamic
 from mcap_ros2.decoder import DecoderFactory
 
@@ -168,6 +171,46 @@ def tf_message(poses, ns, names):
                           'rotation': {'x': 0.0, 'y': 0.0, 'z': float(z[k]),
                                        'w': float(w[k])}}})
     return {'transforms': transforms}
+
+
+class TfEncoder:
+    """
+    CDR bytes of tf_message(poses, ns, names), the same bytes as the dynamic encoder gives for
+    that dict (tested), but written into a template: the frames and their CDR padding are the
+    same every step, only the stamp and the seven numbers of each transform change. (The
+    dynamic encoder takes ~3 ms a step for 100 robots, most of a recorder's time.)
+    """
+
+    def __init__(self, names):
+        buf = BytesIO()
+        writer = CdrWriter(buf)
+        writer.write_uint32(len(names))
+        stamps, numbers = [], []
+        for name in names:
+            writer.write_int32(0)                      # header.stamp.sec
+            stamps.append(buf.tell() - 4)
+            writer.write_uint32(0)                     # .nanosec
+            writer.write_string('world')
+            writer.write_string(name)
+            writer.write_float64(0.0)                  # translation x (aligned), y, z,
+            numbers.append(buf.tell() - 8)             # then rotation x, y, z, w
+            for _ in range(6):
+                writer.write_float64(0.0)
+        self.template = np.frombuffer(buf.getvalue(), np.uint8)
+        self.stamp_at = np.add.outer(stamps, np.arange(8))
+        self.numbers_at = np.add.outer(numbers, np.arange(56))
+
+    def encode(self, poses, ns):
+        """Bytes of the world -> robot transforms of poses (N, 3) at ns."""
+        half = 0.5 * poses[:, 2]
+        values = np.zeros((len(poses), 7), dtype='<f8')
+        values[:, 0], values[:, 1] = poses[:, 0], poses[:, 1]
+        values[:, 5], values[:, 6] = np.sin(half), np.cos(half)
+        out = self.template.copy()
+        stamp_ = struct.pack('<iI', int(ns // 1_000_000_000), int(ns % 1_000_000_000))
+        out[self.stamp_at] = np.frombuffer(stamp_, np.uint8)
+        out[self.numbers_at] = values.view(np.uint8)
+        return out.tobytes()
 
 
 class RunReader:

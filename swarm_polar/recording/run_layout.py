@@ -33,6 +33,7 @@ class StepRecorder:
         self.params = params
         self.columns = metrics.step_columns(params.behaviour)
         self.names = [scenarios.robot_name(i) for i in range(params.robots)]
+        self.tf = mcap_io.TfEncoder(self.names)
         lms = scenarios.landmarks(params, params.seed)
         self.landmark = lms[0] if len(lms) else None
         self.ranks = None
@@ -59,7 +60,8 @@ class StepRecorder:
         row = self.metrics_row(step, poses, alive)
         self.writer.write_dict(mcap_io.METRICS, mcap_io.table_message(
             row[None], self.columns, 'metrics'), ns)
-        self.writer.write_dict(mcap_io.TF, mcap_io.tf_message(poses, ns, self.names), ns)
+        self.writer.write_cdr(mcap_io.TF, mcap_io.TYPES[mcap_io.TF], self.tf.encode(poses, ns),
+                              ns)
 
 
 def write_batch_run(path, params, times_poses_commands, failed_at, force=False):

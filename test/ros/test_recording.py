@@ -179,6 +179,22 @@ def test_dynamic_encoder_writes_what_rclpy_writes():
                          {'clock': mcap_io.stamp(12_000_000_345)}) == serialize_message(clock)
 
 
+def test_tf_encoder_writes_what_the_dynamic_encoder_writes():
+    """The recorder's /tf template gives, byte for byte, the dynamic encoding of tf_message
+    (frame names of one and two digits shift the CDR alignment of the numbers)."""
+    from swarm_polar.sim.scenarios import robot_name
+    writer = mcap_io.RunWriter.__new__(mcap_io.RunWriter)
+    writer.encoders = {}
+    g = np.random.default_rng(4)
+    for n in (1, 3, 10, 13, 100):
+        names = [robot_name(i) for i in range(n)]
+        encoder = mcap_io.TfEncoder(names)
+        for ns in (0, 220_000_000, 2_147_483_647_999_999_999):
+            poses = g.normal(size=(n, 3)) * 10
+            assert encoder.encode(poses, ns) == writer.encode(
+                mcap_io.TYPES[mcap_io.TF], mcap_io.tf_message(poses, ns, names))
+
+
 def test_shipped_definitions_equal_the_installed_ones():
     from swarm_polar.recording import schemas
     for path in schemas.SHIPPED.glob('*/*.msg'):
