@@ -151,7 +151,6 @@ class RobotNode(Node):
         self.readers = {'cmd_vel': 0}
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QOS,
                                              event_callbacks=self.count_readers('cmd_vel'))
-        self.twist_wire = wire.TwistEncoder()
         self.broadcast_pub = None
         if self.behaviour.PAYLOAD:
             self.readers['broadcast'] = 0
@@ -234,7 +233,7 @@ class RobotNode(Node):
         self.stale_checks = self.stale_checks + 1 if stale else 0
         if self.stale_checks >= 2 and not self.stopped:
             self.stopped = True
-            self.cmd_pub.publish(self.twist_wire.encode(0.0, 0.0))
+            self.cmd_pub.publish(self.batch.twist_wire.encode(0.0, 0.0))
             self.get_logger().info('sensing stale: stopped')
 
 

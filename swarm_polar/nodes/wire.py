@@ -188,17 +188,10 @@ class CompassEncoder:
 
     def encode(self, theta, stamp):
         """Bytes of the compass reading of heading theta at stamp (sec, nanosec)."""
-        return self.encode_quaternion(*yaw_to_quaternion(theta), stamp)
-
-    def encode_quaternion(self, z, w, stamp):
-        """Bytes of the compass reading of orientation (0, 0, z, w) at stamp (sec, nanosec)."""
-        buf = self.template
-        STAMP.pack_into(buf, self.stamp_at, *stamp)
-        PAIR.pack_into(buf, self.zw_at, z, w)
-        return bytes(buf)
+        return self.encode_headings([theta], stamp)[0]
 
     def encode_headings(self, theta, stamp):
-        """[encode(theta[k], stamp) for every k], converted together."""
+        """The compass readings of headings theta (K,) at one stamp, converted together."""
         z, w = yaw_to_quaternion(np.asarray(theta, dtype=float))
         buf, at = self.template, self.zw_at
         STAMP.pack_into(buf, self.stamp_at, *stamp)
