@@ -5,7 +5,9 @@
 import pathlib
 import sys
 
-from swarm_polar.core.params import RobotParams, SwarmParams, WorldParams
+from swarm_polar.core import behaviours
+from swarm_polar.core.fields import describe
+from swarm_polar.core.params import CommonParams, RobotParams, WorldParams
 
 MARK_BEGIN, MARK_END = '<!-- generated: begin -->', '<!-- generated: end -->'
 
@@ -13,11 +15,15 @@ MARK_BEGIN, MARK_END = '<!-- generated: begin -->', '<!-- generated: end -->'
 def tables():
     """Markdown tables of every parameter: name, default, unit, allowed, meaning."""
     out = []
-    for title, cls in (('Run (every node, swarm-polar sim)', SwarmParams),
-                       ('World node only', WorldParams), ('Robot node only', RobotParams)):
+    sections = [('Run (every node, swarm-polar sim)', CommonParams)]
+    sections += [(f'Behaviour `{name}` (its module in core/behaviours/)', module.Parameters)
+                 for name, module in behaviours.REGISTRY.items()
+                 if list(module.Parameters.__dataclass_fields__)]
+    sections += [('World node only', WorldParams), ('Robot node only', RobotParams)]
+    for title, cls in sections:
         out += [f'### {title}', '', '| name | default | unit | allowed | meaning |',
                 '|---|---|---|---|---|']
-        for name, default, unit, allowed, doc in cls.describe():
+        for name, default, unit, allowed, doc in describe(cls):
             out.append(f'| `{name}` | `{default!r}` | {unit} | {allowed} | {doc} |')
         out.append('')
     return '\n'.join(out)

@@ -353,7 +353,8 @@ def write_summary(path, params, monitor, crashed):
     event = monitor.finished
     initial = scenarios.initial_postures(params, params.seed)
     record = results.run_record(params, params.seed, initial, event['final_postures'],
-                                timing=monitor.timing(), failed=event['failed'])
+                                monitor.landmarks, timing=monitor.timing(),
+                                failed=event['failed'], steps=event['step'])
     record['crashed_processes'] = [label for label, _ in crashed]
     record['rejected_messages'] = event.get('rejected', 0)
     doc = results.summarise('ros', params, [record], wall_seconds=event['wall_seconds'])

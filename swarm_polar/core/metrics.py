@@ -138,37 +138,3 @@ def ranks_by_distance(positions, point):
     """Ranks 1..N by distance to a point (the flock's order when every robot sees all)."""
     d = np.linalg.norm(np.asarray(positions) - np.asarray(point), axis=-1)
     return np.argsort(np.argsort(d, kind='stable'), kind='stable') + 1.0
-
-
-def step_columns(behaviour):
-    """Names of the per-step metrics of a behaviour (the columns of /swarm/metrics)."""
-    cols = ['time', 'average_distance', 'main_aggregate_fraction', 'ecs', 'td',
-            'largest_cluster', 'live_robots']
-    if behaviour == 'rendezvous':
-        cols += ['mean_distance_to_point', 'in_zone_fraction']
-    elif behaviour == 'flocking':
-        cols += ['spacing_error', 'tracking_error']
-    return cols
-
-
-def step_metrics(params, time, positions, alive, landmark=None, ranks=None, desired=None):
-    """
-    Per-step metrics of one swarm, in the order of step_columns.
-
-    :param positions: (N, 2) ground truth [m]
-    :param alive: (N,) bool; swarm metrics are over every robot, live_robots counts the alive
-    :param landmark: rendezvous point (rendezvous)
-    :param ranks: (N,) chain ranks and desired: the leader's desired point (flocking)
-    """
-    m = aggregation_metrics(positions, params.t_close)
-    row = [time, m['average_distance'], m['main_aggregate_fraction'], m['ecs'], m['td'],
-           m['largest_cluster'], float(np.count_nonzero(alive))]
-    if params.behaviour == 'rendezvous':
-        d = np.linalg.norm(positions - landmark, axis=-1)
-        row += [float(d.mean()), float(np.mean(d <= params.zone_radius))]
-    elif params.behaviour == 'flocking':
-        spacing = np.abs(spacing_errors(positions, ranks, params.spacing))
-        leader = chain_order(ranks)[0]
-        row += [float(spacing.mean()) if len(spacing) else 0.0,
-                float(tracking_error(positions[leader], desired))]
-    return np.array(row, dtype=float)

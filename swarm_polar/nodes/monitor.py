@@ -5,7 +5,7 @@ The spawner's monitor: follows a run through /clock, swarm/poses and swarm/event
 
 Prints progress (step, sim time, steps/s, live robots) every few seconds, reports failures and
 crashed processes, and feeds swarm/poses to the batch engine's trackers so a ROS run gets the
-same timing metrics (e.g. rendezvous time) as a batch run.
+same timing metrics (its behaviour's timing: e.g. rendezvous time) as a batch run.
 """
 
 import json
@@ -24,19 +24,20 @@ from swarm_polar.core.timebase import step_time
 from swarm_polar.nodes import wire
 from swarm_polar.nodes.runtime import make_executor
 from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
+from swarm_polar.core import behaviours
 from swarm_polar.sim import scenarios
-from swarm_polar.sim.trackers import RendezvousTracker
 
 PROGRESS_EVERY = 2.0   # seconds
 
 
 class _State:
-    """What a tracker reads of an engine: poses (1, N, 3), alive (1, N), time."""
+    """What a tracker reads of an engine: poses (1, N, 3), alive (1, N), time; no memory."""
 
     def __init__(self, n):
         self.poses = None
         self.alive = np.ones((1, n), dtype=bool)
         self.time = 0.0
+        self.memory = None
 
 
 class Monitor:
@@ -67,10 +68,8 @@ class Monitor:
         self.clock = None
         self.poses_seen = 0
         self.state = _State(params.robots)
-        self.tracker = None
-        if params.behaviour == 'rendezvous':
-            landmarks = scenarios.landmarks(params, params.seed)[None]
-            self.tracker = RendezvousTracker(params, landmarks)
+        self.landmarks = scenarios.landmarks(params, params.seed)
+        self.tracker = behaviours.get(params.behaviour).timing(params, self.landmarks[None])
 
     def on_event(self, msg):
         """Report started / failed / finished events."""

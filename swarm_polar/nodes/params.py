@@ -34,7 +34,11 @@ def overrides_yaml(*instances):
             values[f.name] = value
     lines = ['/**:', '  ros__parameters:']
     for name, value in values.items():
-        if isinstance(value, bool):
+        if value == ():
+            continue   # an unset point: the node's default (rcl's YAML has no empty lists)
+        if isinstance(value, tuple):
+            text = '[' + ', '.join(repr(float(v)) for v in value) + ']'
+        elif isinstance(value, bool):
             text = 'true' if value else 'false'
         elif isinstance(value, str) and value not in ('.inf', '-.inf'):
             text = "'" + value.replace("'", "''") + "'"

@@ -18,11 +18,11 @@ import time as wallclock
 import numpy as np
 
 from swarm_polar.core import metrics
+from swarm_polar.core.behaviours import flocking as flocking_behaviour
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
-from swarm_polar.sim.batch import run_batch
+from swarm_polar.sim.batch import run_batch, trackers_for
 from swarm_polar.sim.engine import BatchEngine
-from swarm_polar.sim.trackers import trackers_for
 
 # What the paper reports (ERRATA.md, "What the paper reports").
 PAPER = {
@@ -231,7 +231,7 @@ def flocking(plan, progress):
                 times, poses, _ = trace.arrays()
                 ranks = engine.ranks()[0]
                 for t, frame in zip(times, poses[:, 0]):
-                    desired = scenarios.desired_point(p, t)
+                    desired = flocking_behaviour.desired_point(p, t)
                     tables['flocking_paths'] += [
                         dict(keys, seed=plan.seeds[0], time=t, robot=i, rank=int(ranks[i]),
                              x=x, y=y, theta=th, desired_x=desired[0], desired_y=desired[1])
@@ -293,7 +293,7 @@ def robustness(plan, progress):
                 chosen = scenarios.rng(0, STREAM_FAILURES).choice(n, size=k, replace=False)
                 failures = {plan.iterations // 10: sorted(int(i) for i in chosen)}
             engine = BatchEngine(p, seeds=plan.sens_seeds)
-            trackers = trackers_for(p, engine)
+            trackers = trackers_for(p, engine.landmarks)
             engine.run(trackers=trackers, failures=failures,
                        progress=progress.runner(f'{kind}={level}'))
             timing = trackers[0].summary() if trackers else [{} for _ in plan.sens_seeds]

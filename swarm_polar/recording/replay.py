@@ -4,23 +4,24 @@
 Replay a recorded run (either engine) in Rerun 0.41, on a `sim_time` timeline.
 
 Entities:
-  world/robots      Points2D per step, coloured by role (flock leader/followers) or cluster,
-                    failed robots grey
+  world/robots      Points2D per step, coloured by role (the behaviour's overlay: flock
+                    leader/followers) or by cluster, failed robots grey
   world/headings    Arrows2D per step (0.8 m long)
   world/trails      LineStrips2D, each robot's whole path (static)
-  world/zone        the rendezvous zone (static); world/path: the flock's desired path (static)
-  world/chain       LineStrips2D per step along the flock's rank order
-  metrics/<name>    Scalars per step (everything in /swarm/metrics)
+  world/workspace   the workspace square (static)
+  world/<shape>     what the behaviour draws (its overlay: the rendezvous zone, the flock's
+                    desired path; static), world/chain: a line per step along its chain
+  metrics/<family>/<name>   Scalars per step (everything in /swarm/metrics), one family per
+                    unit (distance, fraction, robots, TD, area)
   parameters        TextDocument of the run's parameters
-with a blueprint: the map left, metric plots and parameters right.
+with a blueprint: the map left, one plot per metric family and the parameters right.
 """
 
 import json
-import math
 
 import numpy as np
 
-from swarm_polar.core import metrics
+from swarm_polar.core import behaviours, metrics, run_metrics, scene
 from swarm_polar.core.errors import InputError
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.recording import mcap_io
@@ -69,44 +70,98 @@ def load(path, progress=None):
             'truncated': reader.truncated, 'error': reader.error}
 
 
-def _colours(run):
-    """(T, N, 3) colours: role for flocking, cluster otherwise; grey once failed."""
+FAMILIES = {'m': ('distance', 'distance [m]'), 'fraction': ('fraction', 'fraction of robots'),
+            'robots': ('robots', 'robots'), 'm (sum)': ('total_distance', 'TD (eq. 14) [m]'),
+            'm^2': ('area', 'area [m^2]')}
+
+
+def families(behaviour):
+    """{column: family} of a behaviour's metrics: one plot per family (unit)."""
+    units = run_metrics.units(behaviour)
+    return {name: FAMILIES.get(unit, ('other', 'other'))[0]
+            for name, unit in units.items() if name != 'time'}
+
+
+def cluster_colours(positions, t_close):
+    """(N, 3) colours of one step's robots: the largest cluster first in the palette."""
+    labels = metrics.cluster_labels(positions, t_close)
+    sizes = np.bincount(labels)
+    order = np.argsort(-sizes, kind='stable')
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return PALETTE[rank[labels] % len(PALETTE)]
+
+
+def colours(params, overlay, positions):
+    """(N, 3) colours of one step: by role where the behaviour gives roles, else by cluster."""
+    if overlay.roles is not None:
+        return ROLE_COLOURS[overlay.roles]
+    return cluster_colours(positions, params.t_close if params is not None else 1.0)
+
+
+def _run_colours(run, overlay):
+    """(T, N, 3) colours of a whole run; grey once failed."""
     params, poses = run['params'], run['poses']
-    t, n = poses.shape[:2]
-    out = np.empty((t, n, 3), dtype=np.uint8)
-    if params is not None and params.behaviour == 'flocking':
-        start = scenarios.landmarks(params, params.seed)[0]
-        ranks = metrics.ranks_by_distance(poses[0, :, :2], start)
-        out[:] = np.where((ranks == 1)[:, None], ROLE_COLOURS[0], ROLE_COLOURS[1])
-    else:
-        t_close = params.t_close if params is not None else 1.0
-        for k in range(t):
-            labels = metrics.cluster_labels(poses[k, :, :2], t_close)
-            sizes = np.bincount(labels)
-            order = np.argsort(-sizes, kind='stable')
-            rank = np.empty_like(order)
-            rank[order] = np.arange(len(order))
-            out[k] = PALETTE[rank[labels] % len(PALETTE)]
+    out = np.stack([colours(params, overlay, step[:, :2]) for step in poses])
     steps = np.round(run['times'] / (params.t_s if params else 0.22)).astype(int)
     for i, step in run['failed'].items():
         out[steps >= step, i] = FAILED
     return out
 
 
-def _circle(centre, radius, n=128):
-    a = np.linspace(0.0, 2.0 * math.pi, n)
-    return np.column_stack([centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a)])
+def run_overlay(params, first):
+    """The behaviour's overlay of a run (nothing when the parameters are unknown)."""
+    if params is None:
+        return scene.Overlay()
+    lms = scenarios.landmarks(params, params.seed)
+    return behaviours.get(params.behaviour).overlay(params, lms, first)
 
 
-def blueprint():
-    """Map on the left; metrics and parameters on the right."""
+def blueprint(behaviour=None):
+    """Map on the left; one plot per metric family and the parameters on the right."""
     import rerun.blueprint as rrb
+    names = sorted(set(families(behaviour).values()), key=_family_order) if behaviour else []
+    plots = [rrb.TimeSeriesView(origin=f'/metrics/{f}', name=_family_title(f)) for f in names]
     return rrb.Blueprint(rrb.Horizontal(
         rrb.Spatial2DView(origin='/world', name='swarm'),
-        rrb.Vertical(rrb.TimeSeriesView(origin='/metrics', name='metrics'),
-                     rrb.TextDocumentView(origin='/parameters', name='parameters'),
-                     row_shares=[3, 1]),
+        rrb.Vertical(*plots, rrb.TextDocumentView(origin='/parameters', name='parameters')),
         column_shares=[3, 2]))
+
+
+def _family_order(family):
+    order = [f for f, _ in FAMILIES.values()]
+    return order.index(family) if family in order else len(order)
+
+
+def _family_title(family):
+    return next((title for f, title in FAMILIES.values() if f == family), family)
+
+
+def log_static(rec, params, overlay, engine='?'):
+    """The workspace outline, the behaviour's shapes and the parameters (static)."""
+    import rerun as rr
+    if params is None:
+        return
+    rec.log('world/workspace', rr.LineStrips2D([scene.square(params.workspace)],
+                                               colors=[160, 160, 160], radii=0.05),
+            static=True)
+    for shape in overlay.shapes:
+        if shape.kind == 'points':
+            archetype = rr.Points2D(shape.points, radii=shape.radius, colors=shape.colour)
+        else:
+            archetype = rr.LineStrips2D([shape.points], radii=shape.radius,
+                                        colors=shape.colour)
+        rec.log(f'world/{shape.name}', archetype, static=True)
+    rows = ['| parameter | value |', '|---|---|']
+    rows += [f'| {k} | {v} |' for k, v in params.as_dict().items()]
+    rec.log('parameters', rr.TextDocument(f'**{params.behaviour}**, {engine} engine\n\n'
+                                          + '\n'.join(rows), media_type='text/markdown'),
+            static=True)
+
+
+def metric_path(name, family):
+    """Entity path of a metric's series."""
+    return f'metrics/{family}/{name}'
 
 
 def send(run, rec):
@@ -114,49 +169,36 @@ def send(run, rec):
     import rerun as rr
     params, poses, times = run['params'], run['poses'], run['times']
     t, n = poses.shape[:2]
+    overlay = run_overlay(params, poses[0, :, :2])
     index = [rr.TimeColumn(TIMELINE, duration=times)]
     xy = poses[..., :2].reshape(-1, 2)
     heading = poses[..., 2].reshape(-1)
-    colours = _colours(run).reshape(-1, 3)
+    colour = _run_colours(run, overlay).reshape(-1, 3)
     rec.send_columns('world/robots', indexes=index, columns=rr.Points2D.columns(
-        positions=xy, colors=colours, radii=np.full(len(xy), 0.3)).partition([n] * t))
+        positions=xy, colors=colour, radii=np.full(len(xy), 0.3)).partition([n] * t))
     vectors = 0.8 * np.column_stack([np.cos(heading), np.sin(heading)])
     rec.send_columns('world/headings', indexes=index, columns=rr.Arrows2D.columns(
-        origins=xy, vectors=vectors, colors=colours).partition([n] * t))
+        origins=xy, vectors=vectors, colors=colour).partition([n] * t))
     rec.log('world/trails', rr.LineStrips2D([poses[:, i, :2] for i in range(n)],
                                             radii=0.05, colors=[120, 120, 120]), static=True)
-    if params is not None:
-        lms = scenarios.landmarks(params, params.seed)
-        if params.behaviour == 'rendezvous':
-            rec.log('world/zone', rr.LineStrips2D([_circle(lms[0], params.zone_radius)],
-                                                  colors=[230, 60, 50]), static=True)
-            rec.log('world/rendezvous_point', rr.Points2D([lms[0]], radii=0.5,
-                                                          colors=[230, 60, 50]), static=True)
-        elif params.behaviour == 'flocking':
-            period = 2 * math.pi / params.trajectory_omega
-            path = scenarios.desired_point(params, np.linspace(0, period, 400))
-            rec.log('world/path', rr.LineStrips2D([path], colors=[230, 60, 50], radii=0.08),
-                    static=True)
-            ranks = metrics.ranks_by_distance(poses[0, :, :2], lms[0])
-            order = metrics.chain_order(ranks)
-            for k in range(t):
-                rec.set_time(TIMELINE, duration=times[k])
-                rec.log('world/chain', rr.LineStrips2D([poses[k, order, :2]],
-                                                       colors=[60, 120, 230], radii=0.04))
-        rows = ['| parameter | value |', '|---|---|']
-        rows += [f'| {k} | {v} |' for k, v in params.as_dict().items()]
-        engine = run['meta'].get('engine', '?')
-        rec.log('parameters', rr.TextDocument(f'**{params.behaviour}**, {engine} engine\n\n'
-                                              + '\n'.join(rows), media_type='text/markdown'),
-                static=True)
-    if len(run['metrics']):
-        m_times = run['metrics'][:, 0]
-        for j, name in enumerate(run['columns']):
-            if name == 'time':
-                continue
-            rec.send_columns(f'metrics/{name}', indexes=[rr.TimeColumn(TIMELINE,
-                                                                       duration=m_times)],
-                             columns=rr.Scalars.columns(scalars=run['metrics'][:, j]))
+    log_static(rec, params, overlay, run['meta'].get('engine', '?'))
+    if overlay.chain is not None:
+        rec.send_columns('world/chain', indexes=index, columns=rr.LineStrips2D.columns(
+            strips=[poses[k, overlay.chain, :2] for k in range(t)]))
+    _send_metrics(run, rec)
+
+
+def _send_metrics(run, rec):
+    import rerun as rr
+    if not len(run['metrics']):
+        return
+    family = families(run['params'].behaviour) if run['params'] is not None else {}
+    index = [rr.TimeColumn(TIMELINE, duration=run['metrics'][:, 0])]
+    for j, name in enumerate(run['columns']):
+        if name == 'time':
+            continue
+        rec.send_columns(metric_path(name, family.get(name, 'other')), indexes=index,
+                         columns=rr.Scalars.columns(scalars=run['metrics'][:, j]))
 
 
 WEB_PORT = 9090
@@ -172,13 +214,14 @@ def replay(path, save=None, spawn=False, serve_web=False, progress=None):
     import rerun as rr
     run = load(path, progress)
     rec = rr.RecordingStream('swarm_polar')
+    layout = blueprint(run['params'].behaviour if run['params'] is not None else None)
     run['web_url'] = None
     if save:
-        rec.save(save, default_blueprint=blueprint())
+        rec.save(save, default_blueprint=layout)
     elif spawn:
-        rec.spawn(default_blueprint=blueprint())
+        rec.spawn(default_blueprint=layout)
     elif serve_web:
-        uri = rec.serve_grpc(default_blueprint=blueprint())
+        uri = rec.serve_grpc(default_blueprint=layout)
         rr.serve_web_viewer(web_port=WEB_PORT, open_browser=False, connect_to=uri)
         run['web_url'] = f'http://localhost:{WEB_PORT}/?url={uri}'
         run['grpc_url'] = uri

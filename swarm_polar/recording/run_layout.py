@@ -13,7 +13,7 @@ import json
 import numpy as np
 
 from swarm_polar import __version__
-from swarm_polar.core import metrics
+from swarm_polar.core import run_metrics
 from swarm_polar.core.timebase import step_stamp, step_time
 from swarm_polar.recording import mcap_io
 from swarm_polar.sim import scenarios
@@ -31,12 +31,12 @@ class StepRecorder:
     def __init__(self, writer, params, engine):
         self.writer = writer
         self.params = params
-        self.columns = metrics.step_columns(params.behaviour)
+        self.columns = run_metrics.step_columns(params.behaviour)
         self.names = [scenarios.robot_name(i) for i in range(params.robots)]
         self.tf = mcap_io.TfEncoder(self.names)
         lms = scenarios.landmarks(params, params.seed)
-        self.landmark = lms[0] if len(lms) else None
-        self.ranks = None
+        self.landmarks = lms
+        self.first = None
         self.last = None
         writer.metadata('swarm_polar', {'engine': engine, 'version': __version__,
                                         'parameters': params.as_dict(),
@@ -45,13 +45,10 @@ class StepRecorder:
     def metrics_row(self, step, poses, alive):
         """The metrics of one step (also kept as .last)."""
         p = self.params
-        desired = None
-        if p.behaviour == 'flocking':
-            if self.ranks is None:     # ranked on the first poses, as the robots do
-                self.ranks = metrics.ranks_by_distance(poses[:, :2], self.landmark)
-            desired = scenarios.desired_point(p, step_time(step, p.t_s))
-        self.last = metrics.step_metrics(p, stamp_ns(step, p.t_s) * 1e-9, poses[:, :2], alive,
-                                         self.landmark, self.ranks, desired)
+        if self.first is None:
+            self.first = np.array(poses[:, :2], dtype=float)
+        self.last = run_metrics.step_metrics(p, self.landmarks, step_time(step, p.t_s),
+                                             poses[:, :2], alive, self.first)
         return self.last
 
     def write_step(self, step, poses, alive):

@@ -6,7 +6,13 @@ import numpy as np
 
 from swarm_polar.sim import results
 from swarm_polar.sim.engine import BatchEngine
-from swarm_polar.sim.trackers import trackers_for
+from swarm_polar.core import behaviours
+
+
+def trackers_for(params, landmarks):
+    """The timing trackers of the run's behaviour (see core.behaviours): a list, maybe empty."""
+    tracker = behaviours.get(params.behaviour).timing(params, landmarks)
+    return [] if tracker is None else [tracker]
 
 
 def run_batch(params, seeds, progress=None, trace_every=0, failures=None):
@@ -16,7 +22,7 @@ def run_batch(params, seeds, progress=None, trace_every=0, failures=None):
     :returns: (summary document, engine, trackers, trace)
     """
     engine = BatchEngine(params, seeds=seeds)
-    trackers = trackers_for(params, engine)
+    trackers = trackers_for(params, engine.landmarks)
     trace, wall = engine.run(trackers=trackers, progress=progress, trace_every=trace_every,
                              failures=failures)
     timing = [{} for _ in seeds]
@@ -24,7 +30,8 @@ def run_batch(params, seeds, progress=None, trace_every=0, failures=None):
         for k, extra in enumerate(tracker.summary()):
             timing[k].update(extra)
     ranks = engine.ranks()
-    runs = [results.run_record(params, s, engine.initial[k], engine.poses[k], timing[k],
+    runs = [results.run_record(params, s, engine.initial[k], engine.poses[k],
+                               engine.landmarks[k], timing[k],
                                failed=np.flatnonzero(~engine.alive[k]),
                                ranks=None if ranks is None else ranks[k])
             for k, s in enumerate(engine.seeds)]

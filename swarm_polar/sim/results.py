@@ -8,7 +8,8 @@ Run summaries: the JSON both engines write (`--json`), so their runs compare dir
   "parameters": {...SwarmParams...},
   "seeds": [...],
   "runs": [ {"seed": s, "initial": {metrics}, "final": {metrics}, "timing": {...},
-             "final_postures": [[x, y, theta], ...], "failed": [robot indices]} ],
+             "landmarks": [[x, y], ...], "final_postures": [[x, y, theta], ...],
+             "failed": [robot indices]} ],
   "summary": {"final.average_distance": {"mean": m, "std": s, "min": a, "max": b}, ...}
 }
 """
@@ -19,16 +20,28 @@ import math
 import numpy as np
 
 from swarm_polar import __version__
-from swarm_polar.core import metrics
+from swarm_polar.core import run_metrics
+from swarm_polar.core.timebase import step_time
 
 
-def run_record(params, seed, initial, final, timing=None, failed=(), ranks=None):
-    """Summary of one swarm's run from its initial and final (N, 3) postures."""
+def run_record(params, seed, initial, final, landmarks, timing=None, failed=(), ranks=None,
+               steps=None):
+    """
+    Summary of one swarm's run from its initial and final (N, 3) postures.
+
+    :param landmarks: (L, 2) the beacons the run used [m]
+    :param steps: steps run (default params.iterations), for time-dependent final metrics
+    """
+    first = np.asarray(initial, dtype=float)[:, :2]
+    last = np.asarray(final, dtype=float)[:, :2]
+    landmarks = np.asarray(landmarks, dtype=float).reshape(-1, 2)
+    end = step_time(params.iterations if steps is None else steps, params.t_s)
     record = {
         'seed': int(seed),
-        'initial': metrics.aggregation_metrics(np.asarray(initial)[:, :2], params.t_close),
-        'final': metrics.aggregation_metrics(np.asarray(final)[:, :2], params.t_close),
+        'initial': run_metrics.snapshot(params, landmarks, 0.0, first, first),
+        'final': run_metrics.snapshot(params, landmarks, end, last, first),
         'timing': dict(timing or {}),
+        'landmarks': landmarks.tolist(),
         'final_postures': np.asarray(final, dtype=float).tolist(),
         'failed': sorted(int(i) for i in failed),
     }

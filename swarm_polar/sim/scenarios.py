@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from swarm_polar.core import behaviours, trajectories
+from swarm_polar.core import behaviours
 from swarm_polar.core.angles import wrap
 from swarm_polar.core.errors import InputError
 
@@ -94,28 +94,8 @@ def initial_postures(params, seed):
     return random_postures(params, seed)
 
 
-def path_centre(params):
-    """Centre (x, y) [m] of the flock's desired path: the workspace centre."""
-    return np.array([0.5 * params.workspace, 0.5 * params.workspace])
-
-
 def landmarks(params, seed):
-    """(L, 2) beacon positions [m] for the run's behaviour (see each behaviour's LANDMARKS)."""
-    names = behaviours.get(params.behaviour).LANDMARKS
-    points = []
-    for name in names:
-        if name == 'rendezvous_point':
-            points.append(rng(seed, STREAM_SCENARIO).uniform(0.0, params.workspace, size=2))
-        elif name == 'trajectory_start':
-            sx, sy = trajectories.start(params.trajectory, params.trajectory_radius,
-                                        params.trajectory_omega)
-            points.append(path_centre(params) + [sx, sy])
-    return np.array(points, dtype=float).reshape(len(names), 2)
-
-
-def desired_point(params, t):
-    """World position (x, y) [m] of the flock leader's desired point at time t [s]."""
-    fx, fy = trajectories.position(params.trajectory, t, params.trajectory_radius,
-                                   params.trajectory_omega)
-    c = path_centre(params)
-    return np.stack([c[0] + fx, c[1] + fy], axis=-1)
+    """(L, 2) beacon positions [m] of the run: placed by its behaviour (place_landmarks)."""
+    behaviour = behaviours.get(params.behaviour)
+    points = behaviour.place_landmarks(params, rng(seed, STREAM_SCENARIO))
+    return np.asarray(points, dtype=float).reshape(len(behaviour.LANDMARKS), 2)

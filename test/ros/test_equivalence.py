@@ -14,7 +14,8 @@ from ros_helpers import batch, ROOT, spawn
 CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 1),
          ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
          ('flocking_lemniscate.yaml', 3), ('rendezvous.yaml', 1), ('rendezvous.yaml', 3),
-         ('flocking_lemniscate.yaml --set feedforward=true', 3)]
+         ('flocking_lemniscate.yaml --set feedforward=true', 3), ('dispersion.yaml', 1),
+         ('dispersion.yaml', 3), ('rendezvous.yaml --set rendezvous_point=41,37', 3)]
 
 
 @pytest.mark.parametrize('config, processes', CASES)
@@ -24,6 +25,11 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
     if 'rendezvous' in config:
         for key in ('rendezvous_time', 'arrival_spread'):
             assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]
+    assert ros['runs'][0]['landmarks'] == ref['runs'][0]['landmarks']
+    if 'rendezvous_point=41,37' in extra:
+        assert ros['runs'][0]['landmarks'] == [[41.0, 37.0]]
+        final = np.array(ros['runs'][0]['final_postures'])[:, :2]
+        assert np.linalg.norm(final - [41.0, 37.0], axis=1).max() <= 5.0   # the zone
 
 
 def test_one_process_per_robot_beyond_the_many_processes_threshold(tmp_path, ros_env):
@@ -55,5 +61,5 @@ def _both(tmp_path, ros_env, config, processes, robots, *extra):
     params = SwarmParams.from_mapping(ref['parameters'])
     initial = scenarios.initial_postures(params, params.seed)
     moved = np.linalg.norm(final_ros[:, :2] - initial[:, :2], axis=1)
-    assert np.median(moved) > 5.0
+    assert np.median(moved) > min(5.0, 0.1 * params.workspace)
     return ros, ref

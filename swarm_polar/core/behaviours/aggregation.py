@@ -6,18 +6,35 @@ Self-organised aggregation (paper Algorithm 1).
 Each robot regulates to the centroid of the triangle formed by itself, its nearest and its
 farthest neighbour in sensing range (Figure 5). In its own frame its position is the origin, so
 the goal is (p_near + p_far) / 3. A robot with nobody in range holds its position.
+
+Its metrics are the common swarm metrics (core.metrics: average distance, main aggregate,
+ECS, TD, largest cluster); it has no parameters, payload, memory or beacons of its own.
 """
+
+import dataclasses
 
 import numpy as np
 
 from swarm_polar.core.observation import Decision
+from swarm_polar.core.scene import Overlay
 
 PAYLOAD = ()
 MEMORY = ()
 LANDMARKS = ()
+METRICS = {}
 
 
-def decide(obs, memory, params):
+@dataclasses.dataclass(frozen=True)
+class Parameters:
+    """Aggregation has no parameters of its own."""
+
+
+def place_landmarks(params, draw) -> np.ndarray:
+    """No beacons: a (0, 2) array."""
+    return np.zeros((0, 2))
+
+
+def decide(obs, memory, params) -> Decision:
     """Goal = centroid of self, nearest and farthest robot in range (Algorithm 1, lines 4-7)."""
     near, far, seen = obs.neighbours.nearest_farthest()
     nx, ny = obs.neighbours.point_at(near)
@@ -27,3 +44,18 @@ def decide(obs, memory, params):
         goal_x=(nx + fx) / 3.0, goal_y=(ny + fy) / 3.0,
         theta_d=np.full(shape, params.theta_d), gain=np.ones(shape), hold=~seen,
         payload=np.zeros(shape + (0,)), memory=memory)
+
+
+def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+    """No metrics beyond the common ones."""
+    return []
+
+
+def timing(params, landmarks):
+    """No timings."""
+    return None
+
+
+def overlay(params, landmarks, first) -> Overlay:
+    """Robots coloured by cluster, nothing else."""
+    return Overlay()

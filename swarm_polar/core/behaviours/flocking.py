@@ -39,15 +39,56 @@ the reference is passed down the chain instead of every robot's corrections, whi
 amplify along it.
 """
 
+import dataclasses
+import math
+
 import numpy as np
 
-from swarm_polar.core import trajectories
+from swarm_polar.core import metrics, scene, trajectories
+from swarm_polar.core.fields import spec
 from swarm_polar.core.observation import Decision
 
 PAYLOAD = ('rank', 'heading', 'v_ref', 'omega_ref')
 MEMORY = ('rank',)
 LANDMARKS = ('trajectory_start',)
+METRICS = {'spacing_error': 'm', 'tracking_error': 'm'}
 RANK, HEADING, V, OMEGA = 0, 1, 2, 3
+TRAJECTORIES = ('circle', 'lemniscate')
+
+
+@dataclasses.dataclass(frozen=True)
+class Parameters:
+    """Flocking parameters (Algorithm 2, eq. 7-8)."""
+
+    trajectory: str = spec('circle', 'desired path of the flock leader', choices=TRAJECTORIES)
+    trajectory_radius: float = spec(20.0, 'radius of the desired path', 'm',
+                                    lo=0.0, lo_open=True)
+    trajectory_omega: float = spec(2.0 * math.pi / 200.0, 'angular frequency of the path',
+                                   'rad/s', lo=0.0, lo_open=True)
+    spacing: float = spec(0.5, 'distance l of the anchor point behind the predecessor', 'm',
+                          lo=0.0, lo_open=True)
+    feedforward: bool = spec(False, 'flocking, not in the paper: add the anchor velocity '
+                             '(predecessor broadcast, or path) to the posture law')
+
+
+def path_centre(params) -> np.ndarray:
+    """Centre (x, y) [m] of the flock's desired path: the workspace centre."""
+    return np.array([0.5 * params.workspace, 0.5 * params.workspace])
+
+
+def desired_point(params, t) -> np.ndarray:
+    """World position (..., 2) [m] of the flock leader's desired point at time t [s]."""
+    fx, fy = trajectories.position(params.trajectory, t, params.trajectory_radius,
+                                   params.trajectory_omega)
+    c = path_centre(params)
+    return np.stack([c[0] + fx, c[1] + fy], axis=-1)
+
+
+def place_landmarks(params, draw) -> np.ndarray:
+    """(1, 2): the start of the desired path (the beacon robots rank themselves by)."""
+    sx, sy = trajectories.start(params.trajectory, params.trajectory_radius,
+                                params.trajectory_omega)
+    return (path_centre(params) + [sx, sy])[None]
 
 
 def rank_from(obs):
@@ -62,7 +103,7 @@ def rank_from(obs):
     return np.where(obs.landmark_valid[..., 0], rank, 0.0)
 
 
-def decide(obs, memory, params):
+def decide(obs, memory, params) -> Decision:
     """Leader tracks the path, follower i regulates to the anchor behind rank i - 1."""
     rank = memory[..., 0]
     if np.any(rank == 0.0):
@@ -113,3 +154,86 @@ def decide(obs, memory, params):
         hold=~ranked | (~leader & ~has_pred) | (leader & ~obs.landmark_valid[..., 0]),
         payload=np.stack([rank, heading + zeros, ref_v, ref_omega], axis=-1),
         memory=rank[..., None])
+
+
+def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+    """
+    Mean |spacing error| along the chain [m] and the leader's distance to its desired point
+    [m]; the chain is ranked by distance to the start beacon at the first positions (what the
+    robots do when every robot sees all).
+    """
+    ranks = metrics.ranks_by_distance(first, landmarks[0])
+    spacing = np.abs(metrics.spacing_errors(positions, ranks, params.spacing))
+    leader = metrics.chain_order(ranks)[0]
+    tracking = metrics.tracking_error(positions[leader], desired_point(params, time))
+    return [float(spacing.mean()) if len(spacing) else 0.0, float(tracking)]
+
+
+class Tracker:
+    """Spacing error along the chain and the leader's tracking error, every step."""
+
+    def __init__(self, params, landmarks):
+        self.params = params
+        self.start = np.asarray(landmarks)[:, 0, :]   # (B, 2)
+        self.first_ranks = None
+        self.times, self.spacing, self.tracking = [], [], []
+
+    def ranks(self, state):
+        """(B, N) ranks: the robots' own (memory), or by distance to the start at first."""
+        if state.memory is not None:
+            return state.memory[..., MEMORY.index('rank')]
+        if self.first_ranks is None:
+            self.first_ranks = np.stack([metrics.ranks_by_distance(xy[:, :2], s) for xy, s
+                                         in zip(state.poses, self.start, strict=True)])
+        return self.first_ranks
+
+    def update(self, state):
+        """Record the errors at the state's time (once ranks are known)."""
+        ranks = self.ranks(state)
+        if not np.all(ranks > 0):
+            return
+        p = self.params
+        desired = desired_point(p, state.time)
+        spacing, tracking = [], []
+        for k in range(len(ranks)):
+            xy = state.poses[k, :, :2]
+            leader = metrics.chain_order(ranks[k])[0]
+            spacing.append(np.abs(metrics.spacing_errors(xy, ranks[k], p.spacing)))
+            tracking.append(metrics.tracking_error(xy[leader], desired))
+        self.times.append(state.time)
+        self.spacing.append(np.array(spacing))
+        self.tracking.append(np.array(tracking))
+
+    def summary(self, settle_fraction=0.5):
+        """Per-swarm errors: final, and mean over the last (1 - settle_fraction) of the run."""
+        if not self.times:
+            return []
+        spacing = np.array(self.spacing)          # (T, B, N-1)
+        tracking = np.array(self.tracking)        # (T, B)
+        late = slice(int(len(self.times) * settle_fraction), None)
+        out = []
+        for k in range(spacing.shape[1]):
+            s = spacing[:, k]
+            mean_s = s.mean(axis=-1) if s.shape[-1] else np.zeros(len(s))
+            out.append({
+                'spacing_error_final': float(mean_s[-1]),
+                'spacing_error_settled': float(mean_s[late].mean()),
+                'spacing_error_max_settled': float(s[late].max()) if s.shape[-1] else 0.0,
+                'tracking_error_final': float(tracking[-1, k]),
+                'tracking_error_settled': float(tracking[late, k].mean()),
+            })
+        return out
+
+
+def timing(params, landmarks):
+    """Spacing and tracking errors over the run."""
+    return Tracker(params, landmarks)
+
+
+def overlay(params, landmarks, first) -> scene.Overlay:
+    """The desired path; the leader red, followers blue; the chain in rank order."""
+    period = 2 * math.pi / params.trajectory_omega
+    path = desired_point(params, np.linspace(0, period, 400))
+    ranks = metrics.ranks_by_distance(first, landmarks[0])
+    return scene.Overlay(shapes=(scene.Shape('path', path),),
+                         roles=np.where(ranks == 1, 0, 1), chain=metrics.chain_order(ranks))

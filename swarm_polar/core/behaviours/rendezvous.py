@@ -12,15 +12,43 @@ if (rho_ri + rho_rj) / 2 < d_lim, j is the farthest robot in range instead. Robo
 rho_rj from its own readings (beacon and neighbour positions in its frame): no payload is
 needed. K multiplies v and omega outside the switching radius (eq. 11). A robot that senses no
 other robot uses K = 1; one that does not sense the beacon holds its position.
+
+The beacon stands at `rendezvous_point` when it is set, else at a point drawn uniformly in
+the workspace from the run's seed. Metrics: mean distance to the point and the fraction of
+robots inside the zone of radius `zone_radius`; timing: each robot's first arrival in the
+zone and the rendezvous time (every live robot inside at once).
 """
+
+import dataclasses
 
 import numpy as np
 
+from swarm_polar.core import metrics, scene
+from swarm_polar.core.fields import Point, spec
 from swarm_polar.core.observation import Decision
 
 PAYLOAD = ()
 MEMORY = ()
 LANDMARKS = ('rendezvous_point',)
+METRICS = {'mean_distance_to_point': 'm', 'in_zone_fraction': 'fraction'}
+
+
+@dataclasses.dataclass(frozen=True)
+class Parameters:
+    """Rendezvous parameters (Algorithm 3)."""
+
+    zone_radius: float = spec(5.0, 'radius of the rendezvous zone', 'm', lo=0.0, lo_open=True)
+    d_lim: float = spec(20.0, 'threshold of Algorithm 3: below it, gain from the farthest',
+                        'm', lo=0.0, lo_open=True)
+    rendezvous_point: Point = spec((), 'rendezvous beacon [x, y] (empty: drawn from the seed)',
+                                   'm', allowed='[x, y] or empty')
+
+
+def place_landmarks(params, draw) -> np.ndarray:
+    """(1, 2): `rendezvous_point`, or a point uniform in the workspace square."""
+    if params.rendezvous_point:
+        return np.array([params.rendezvous_point], dtype=float)
+    return draw.uniform(0.0, params.workspace, size=2)[None]
 
 
 def gain(rho_i, rho_j):
@@ -30,7 +58,7 @@ def gain(rho_i, rho_j):
     return np.where(top > 0.0, 1.0 + (rho_i - rho_j) / safe, 1.0)
 
 
-def decide(obs, memory, params):
+def decide(obs, memory, params) -> Decision:
     """Goal = rendezvous point; gain from the nearest (or farthest) robot in range."""
     rho_i = obs.landmark_range[..., 0]
     beta = obs.landmark_bearing[..., 0]
@@ -47,3 +75,50 @@ def decide(obs, memory, params):
     return Decision(
         goal_x=bx, goal_y=by, theta_d=np.full(shape, params.theta_d), gain=k,
         hold=~obs.landmark_valid[..., 0], payload=np.zeros(shape + (0,)), memory=memory)
+
+
+def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+    """Mean distance to the rendezvous point [m] and the fraction inside the zone."""
+    d = np.linalg.norm(positions - landmarks[0], axis=-1)
+    return [float(d.mean()), float(np.mean(d <= params.zone_radius))]
+
+
+class Tracker:
+    """First time each robot is inside the zone, and the first time all are at once."""
+
+    def __init__(self, params, landmarks):
+        """:param landmarks: (B, 1, 2) the beacon of each swarm."""
+        self.params = params
+        self.point = np.asarray(landmarks)[:, 0, :]     # (B, 2)
+        b = len(self.point)
+        self.arrival = np.full((b, params.robots), np.nan)
+        self.all_in = np.full(b, np.nan)
+        self.times, self.distances = [], []
+
+    def update(self, state):
+        """Record distances to the rendezvous point at the state's time."""
+        d = np.linalg.norm(state.poses[..., :2] - self.point[:, None, :], axis=-1)
+        inside = d <= self.params.zone_radius
+        t = state.time
+        self.arrival = np.where(np.isnan(self.arrival) & inside, t, self.arrival)
+        everyone = np.all(inside | ~state.alive, axis=-1)
+        self.all_in = np.where(np.isnan(self.all_in) & everyone, t, self.all_in)
+        self.times.append(t)
+        self.distances.append(d)
+
+    def summary(self):
+        """Per-swarm rendezvous timing."""
+        return [metrics.arrival_summary(a, t)
+                for a, t in zip(self.arrival, self.all_in, strict=True)]
+
+
+def timing(params, landmarks):
+    """Arrival times in the zone."""
+    return Tracker(params, landmarks)
+
+
+def overlay(params, landmarks, first) -> scene.Overlay:
+    """The zone and the rendezvous point."""
+    return scene.Overlay(shapes=(
+        scene.Shape('zone', scene.circle(landmarks[0], params.zone_radius)),
+        scene.Shape('rendezvous_point', landmarks[:1], kind='points', radius=0.5)))

@@ -1,0 +1,54 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The metrics of a run at one step: the common swarm metrics (core.metrics, eq. 12-14) followed
+by the behaviour's own (its METRICS and step_metrics). Both engines record these columns on
+/swarm/metrics and put them into the JSON summary's initial and final metrics.
+"""
+
+import numpy as np
+
+from swarm_polar.core import behaviours, metrics
+
+COMMON = {'time': 's', 'average_distance': 'm', 'main_aggregate_fraction': 'fraction',
+          'ecs': 'robots', 'td': 'm (sum)', 'largest_cluster': 'robots', 'live_robots': 'robots'}
+
+
+def step_columns(behaviour: str) -> list[str]:
+    """Names of the per-step metrics of a behaviour (the columns of /swarm/metrics)."""
+    return list(units(behaviour))
+
+
+def units(behaviour: str) -> dict[str, str]:
+    """{column: unit} of the per-step metrics of a behaviour."""
+    return {**COMMON, **behaviours.get(behaviour).METRICS}
+
+
+def step_metrics(params, landmarks: np.ndarray, time: float, positions: np.ndarray,
+                 alive: np.ndarray, first: np.ndarray) -> np.ndarray:
+    """
+    Per-step metrics of one swarm, in the order of step_columns.
+
+    :param landmarks: (L, 2) the run's beacons [m]
+    :param time: sim time [s]
+    :param positions: (N, 2) ground truth [m]
+    :param alive: (N,) bool; swarm metrics are over every robot, live_robots counts the alive
+    :param first: (N, 2) the run's first positions [m]
+    """
+    m = metrics.aggregation_metrics(positions, params.t_close)
+    row = [time, m['average_distance'], m['main_aggregate_fraction'], m['ecs'], m['td'],
+           m['largest_cluster'], float(np.count_nonzero(alive))]
+    row += behaviours.get(params.behaviour).step_metrics(params, landmarks, time, positions,
+                                                         alive, first)
+    return np.array(row, dtype=float)
+
+
+def snapshot(params, landmarks: np.ndarray, time: float, positions: np.ndarray,
+             first: np.ndarray) -> dict:
+    """Every metric of one swarm at one moment, as a dict (the JSON summary's initial/final)."""
+    out = metrics.aggregation_metrics(positions, params.t_close)
+    own = behaviours.get(params.behaviour)
+    values = own.step_metrics(params, landmarks, time, positions,
+                              np.ones(len(positions), dtype=bool), first)
+    out.update(zip(own.METRICS, values, strict=True))
+    return out
