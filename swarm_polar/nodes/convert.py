@@ -15,15 +15,13 @@ from array import array
 import numpy as np
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
+from swarm_polar import graph
 from swarm_polar.core.angles import quaternion_to_yaw, yaw_to_quaternion
 from swarm_polar.core.observation import DenseReadings, Observation
 from swarm_polar.core.timebase import stamp_seconds
 
-RAB_COLUMNS = ('range', 'bearing', 'landmark')   # then the behaviour's payload columns
-ROBOT = -1.0                                     # 'landmark' value of a robot reading
 
-
-def table(values, columns, rows_label='rows'):
+def table(values, columns, rows_label=graph.RAB_ROWS):
     """Float64MultiArray of an (M, C) float array with labelled columns."""
     values = np.ascontiguousarray(values, dtype=np.float64)
     m, c = values.shape
@@ -32,12 +30,6 @@ def table(values, columns, rows_label='rows'):
                       MultiArrayDimension(label=','.join(columns), size=c, stride=c)]
     msg.data = array('d', values.tobytes())
     return msg
-
-
-def untable(msg, columns=None):
-    """(M, C) array of a table message; checks the column count (and names if given)."""
-    data = np.frombuffer(msg.data, dtype=np.float64) if len(msg.data) else np.zeros(0)
-    return table_values([(d.label, d.size, d.stride) for d in msg.layout.dim], data, columns)
 
 
 def table_values(dims, data, columns=None):
@@ -66,15 +58,10 @@ def vector(values):
     """Float64MultiArray of a 1-D float array (a robot's broadcast payload)."""
     values = np.ascontiguousarray(values, dtype=np.float64).ravel()
     msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label='payload', size=len(values),
+    msg.layout.dim = [MultiArrayDimension(label=graph.PAYLOAD_LABEL, size=len(values),
                                           stride=len(values))]
     msg.data = array('d', values.tobytes())
     return msg
-
-
-def rab_columns(behaviour):
-    """Column names of a robot's rab table for a behaviour module."""
-    return RAB_COLUMNS + tuple(behaviour.PAYLOAD)
 
 
 def fill_imu(msg, theta, stamp):
@@ -106,9 +93,9 @@ def observations(rabs, compasses, behaviour):
     :param behaviour: the behaviour module (its LANDMARKS and PAYLOAD)
     """
     p, n_lm, g = len(behaviour.PAYLOAD), len(behaviour.LANDMARKS), len(rabs)
-    rows = np.concatenate(rabs) if g else np.zeros((0, len(RAB_COLUMNS) + p))
+    rows = np.concatenate(rabs) if g else np.zeros((0, len(graph.RAB_COLUMNS) + p))
     owner = np.repeat(np.arange(g), [len(rab) for rab in rabs])   # whose reading each row is
-    robot = rows[:, 2] == ROBOT
+    robot = rows[:, 2] == graph.ROBOT
     # neighbours: the k-th robot row of robot i goes to column k of row i, in table order
     r_rows, r_owner = rows[robot], owner[robot]
     per = np.bincount(r_owner, minlength=g)

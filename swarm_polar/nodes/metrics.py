@@ -32,16 +32,15 @@ from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
+from swarm_polar import graph
 from swarm_polar.core import behaviours
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
-from swarm_polar.nodes import wire
+from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, robot_topics, STATE_QOS
 from swarm_polar.recording import mcap_io
 from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
-from swarm_polar.sim.scenarios import robot_name
 
 EXTRA_WAIT = 30.0   # s at most before observing without some --topics (world start_timeout 60)
 SETTLE = 0.5        # s after the expected --topics are matched before observing
@@ -63,20 +62,20 @@ class MetricsNode(Node):
         self.recorder = StepRecorder(self.writer, self.params, 'ros')
         self.alive = [True] * self.params.robots
         self.poses_seen = 0
-        self.poses_wire = wire.TableDecoder(POSE_COLUMNS, 'robots')   # as the monitor reads it
+        self.poses_wire = wire.TableDecoder(graph.POSE_COLUMNS, graph.ROBOT_ROWS)
         self.commands_seen = 0
         self.sim_ns = 0
         self.finished = False
-        self.metrics_pub = self.create_publisher(Float64MultiArray, 'swarm/metrics', STATE_QOS)
-        self.create_subscription(ClockMsg, '/clock', self.on_clock, STATE_QOS, raw=True)
-        self.create_subscription(Float64MultiArray, 'swarm/commands', self.on_commands,
-                                 STATE_QOS, raw=True)
-        self.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS, raw=True)
+        self.metrics_pub = self.create_publisher(Float64MultiArray, graph.METRICS, qos.STATE)
+        self.create_subscription(ClockMsg, graph.CLOCK, self.on_clock, qos.STATE, raw=True)
+        self.create_subscription(Float64MultiArray, graph.COMMANDS, self.on_commands,
+                                 qos.STATE, raw=True)
+        self.create_subscription(String, graph.EVENTS, self.on_event, qos.EVENTS, raw=True)
         self.patterns = list(topics)
         self.extra = {}
         behaviour = behaviours.get(self.params.behaviour)
         self.expected = [t for i in range(self.params.robots)
-                         for t in robot_topics(robot_name(i), behaviour) if self.wanted(t)]
+                         for t in graph.robot_topics(i, behaviour) if self.wanted(t)]
         self.others = [p for p in self.patterns   # patterns that name no robot topic
                        if not any(fnmatch.fnmatch(t, p) for t in self.expected)]
         self.observing = False
@@ -92,7 +91,7 @@ class MetricsNode(Node):
     def observe(self):
         """Subscribe to swarm/poses (the world counts this node as an observer from now)."""
         self.observing = True
-        self.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses, STATE_QOS,
+        self.create_subscription(Float64MultiArray, graph.POSES, self.on_poses, qos.STATE,
                                  raw=True)
 
     def on_clock(self, data):
@@ -110,7 +109,7 @@ class MetricsNode(Node):
         poses = self.poses_wire.decode(data)
         self.recorder.write_step(step, poses, self.alive)
         self.metrics_pub.publish(convert.table(self.recorder.last[None],
-                                               self.recorder.columns, 'metrics'))
+                                               self.recorder.columns, graph.METRIC_ROWS))
 
     def on_commands(self, data):
         """Record the commands the world applied (the k-th ends step k)."""
@@ -144,7 +143,7 @@ class MetricsNode(Node):
                 message_class(type_name), name,
                 lambda data, n=name, t=type_name: self.writer.write_cdr(n, t, data,
                                                                         self.sim_ns),
-                QOS, raw=True)
+                qos.ROBOT, raw=True)
             self.last_new = now
         if self.observing:
             return

@@ -20,11 +20,11 @@ from rclpy.task import Future
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
-from swarm_polar.core.timebase import step_time
-from swarm_polar.nodes import wire
-from swarm_polar.nodes.runtime import make_executor
-from swarm_polar.nodes.world import EVENTS_QOS, POSE_COLUMNS, QOS, STATE_QOS
+from swarm_polar import graph
 from swarm_polar.core import behaviours
+from swarm_polar.core.timebase import step_time
+from swarm_polar.nodes import qos, wire
+from swarm_polar.nodes.runtime import make_executor
 from swarm_polar.sim import scenarios
 
 PROGRESS_EVERY = 2.0   # seconds
@@ -55,12 +55,12 @@ class Monitor:
         # The spawner handles Ctrl-C itself (stopping its children), not rclpy.
         rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node('spawn_swarm_monitor', start_parameter_services=False)
-        self.node.create_subscription(String, 'swarm/events', self.on_event, EVENTS_QOS)
+        self.node.create_subscription(String, graph.EVENTS, self.on_event, qos.EVENTS)
         # /clock and swarm/poses come every step: taken as bytes, decoded only when needed
-        self.node.create_subscription(ClockMsg, '/clock', self.on_clock, QOS, raw=True)
-        self.node.create_subscription(Float64MultiArray, 'swarm/poses', self.on_poses,
-                                      STATE_QOS, raw=True)
-        self.poses_wire = wire.TableDecoder(POSE_COLUMNS, 'robots')
+        self.node.create_subscription(ClockMsg, graph.CLOCK, self.on_clock, qos.ROBOT, raw=True)
+        self.node.create_subscription(Float64MultiArray, graph.POSES, self.on_poses,
+                                      qos.STATE, raw=True)
+        self.poses_wire = wire.TableDecoder(graph.POSE_COLUMNS, graph.ROBOT_ROWS)
         self.executor = make_executor()
         self.executor.add_node(self.node)
         self.started = None

@@ -27,18 +27,16 @@ import numpy as np
 from geometry_msgs.msg import Twist
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 
+from swarm_polar import graph
 from swarm_polar.core import behaviours
 from swarm_polar.core.params import RobotParams, SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
-from swarm_polar.nodes import wire
+from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-
-QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
 
 
 BATCH_IDLE = 0.005   # s without a reading after which a group evaluates the robots that are in
@@ -133,7 +131,7 @@ class RobotNode(Node):
         self.params = node_params.declare(self, SwarmParams)
         self.robot_params = node_params.declare(self, RobotParams)
         self.behaviour = behaviours.get(self.params.behaviour)
-        self.rab_wire = wire.TableDecoder(convert.rab_columns(self.behaviour))
+        self.rab_wire = wire.TableDecoder(graph.rab_columns(self.behaviour))
         self.memory = behaviours.initial_memory(self.params.behaviour, ())
         self.rab = None
         self.compass = None
@@ -144,19 +142,19 @@ class RobotNode(Node):
         self.stopped = True
         self.steps = 0
         # Readings come in and commands go out as CDR bytes (wire.py: ~3x cheaper).
-        self.create_subscription(Float64MultiArray, 'rab', self.on_rab, QOS, raw=True)
-        self.create_subscription(Imu, 'imu', self.on_imu, QOS, raw=True)
+        self.create_subscription(Float64MultiArray, graph.RAB, self.on_rab, qos.ROBOT, raw=True)
+        self.create_subscription(Imu, graph.IMU, self.on_imu, qos.ROBOT, raw=True)
         # Matched subscriptions of each reply topic, kept by the publishers' matched events
         # (no per-reply graph query; a world that left and came back is seen at once).
-        self.readers = {'cmd_vel': 0}
-        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', QOS,
-                                             event_callbacks=self.count_readers('cmd_vel'))
+        self.readers = {graph.CMD_VEL: 0}
+        self.cmd_pub = self.create_publisher(Twist, graph.CMD_VEL, qos.ROBOT,
+                                             event_callbacks=self.count_readers(graph.CMD_VEL))
         self.broadcast_pub = None
         if self.behaviour.PAYLOAD:
-            self.readers['broadcast'] = 0
+            self.readers[graph.BROADCAST] = 0
             self.broadcast_pub = self.create_publisher(
-                Float64MultiArray, 'broadcast', QOS,
-                event_callbacks=self.count_readers('broadcast'))
+                Float64MultiArray, graph.BROADCAST, qos.ROBOT,
+                event_callbacks=self.count_readers(graph.BROADCAST))
         self.stale_checks = 0   # watchdog checks in a row that found the sensing stale
         self.answered_stamp = None   # (sec, nanosec) of the last step handed to the batch
         if len(self.batch.members) == 1:   # one timer per process, not per robot

@@ -12,9 +12,9 @@ import sys
 
 from rclpy.utilities import remove_ros_args
 
+from swarm_polar.graph import robot_name
 from swarm_polar.nodes.robot import BATCH_IDLE, RobotNode, StepBatch
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-from swarm_polar.sim.scenarios import robot_name
 
 
 def parse_indices(text):

@@ -38,6 +38,7 @@ from mcap_ros2._cdr import CdrReader, CdrWriter
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 
+from swarm_polar import graph
 from swarm_polar.core.angles import yaw_to_quaternion
 from swarm_polar.nodes.convert import fill_imu, table_values
 
@@ -113,14 +114,14 @@ class ArrayEncoder:
                 for start, stop in zip(edges[:-1], edges[1:])]
 
 
-def table_encoder(columns, rows_label='rows'):
+def table_encoder(columns, rows_label=graph.RAB_ROWS):
     """Encoder of (M, C) tables with these column names (convert.table's layout)."""
     return ArrayEncoder((rows_label, ','.join(columns)))
 
 
 def vector_encoder():
     """Encoder of 1-D payload vectors (convert.vector's layout)."""
-    return ArrayEncoder(('payload',))
+    return ArrayEncoder((graph.PAYLOAD_LABEL,))
 
 
 def decode_array(data, what='Float64MultiArray'):
@@ -149,7 +150,7 @@ def decode_table(data, columns=None):
 class TableDecoder:
     """decode_table for tables with these column names, with the shortcut for encoder bytes."""
 
-    def __init__(self, columns, rows_label='rows'):
+    def __init__(self, columns, rows_label=graph.RAB_ROWS):
         self.columns = tuple(columns)
         self.encoder = table_encoder(columns, rows_label)
         head = self.encoder.header((0, len(self.columns)))

@@ -3,25 +3,22 @@
 """
 The kinematic world: `ros2 run swarm_polar world --ros-args --params-file F`.
 
-Holds the ground truth of every robot and simulates its sensors with the batch engine's
-sensing model (B = 1), so a lockstep run reproduces the batch engine step for step.
+A ROS adapter around the batch engine's world (sim/world.py, B = 1): it holds the ground truth
+in a `World`, turns its sensing into messages and the robots' messages into the arrays that
+`World.advance` steps, and decides when to step (nodes/stepping.py: `lockstep` when every live
+robot answered, `realtime` on a timer). So a lockstep run reproduces the batch engine step for
+step.
 
 Per step k:
   publish robot_<i>/imu (compass, stamped t_k) and robot_<i>/rab (readings table) to every live
   robot; collect robot_<i>/cmd_vel (and robot_<i>/broadcast for behaviours with a payload);
-  apply the wheel limits (a robot cannot cheat physics); integrate over t_s; publish /clock
-  (t_{k+1}), swarm/poses and swarm/commands.
+  World.advance (wheel limits, failed robots, integration, payloads); publish /clock (t_{k+1}),
+  swarm/poses and swarm/commands.
 
-Stepping (parameter `mode`): `lockstep` advances as soon as every live robot answered, and a
-robot's first answer of a step is its answer. While it waits longer than KEEPALIVE for a slow
-robot, it sends the robots that answered their compass of the step again every KEEPALIVE (same
-stamp: the robots take it as fresh sensing, not as a new step), so their sensing does not go
-stale and they publish no stop that could land in a step; `realtime` steps on a wall-clock timer
-(t_s / realtime_factor) with the latest commands. A robot
-that has not answered within `deadline` seconds is marked failed: it is logged, reported on
-swarm/events, stops where it is and is no longer sensed. NaN/inf or malformed commands are
-dropped (the robot stands still / broadcasts nothing that step), counted and reported; the
-state never becomes NaN.
+A robot that has not answered within `deadline` seconds is marked failed: it is logged,
+reported on swarm/events, stops where it is and is no longer sensed. NaN/inf or malformed
+commands are dropped (the robot stands still / broadcasts nothing that step), counted and
+reported; the state never becomes NaN.
 
 swarm/poses carries one (N, 3) table x, y, theta per step: the first is the initial state
 (t = 0), the k-th after k steps; the world waits for `observers` subscribers of it (the
@@ -40,41 +37,22 @@ import numpy as np
 from geometry_msgs.msg import Twist
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
-from swarm_polar.core import behaviours, kinematics
+from swarm_polar import graph
+from swarm_polar.core import behaviours
 from swarm_polar.core.params import SwarmParams, WorldParams
 from swarm_polar.core.timebase import step_stamp
-from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
-from swarm_polar.nodes import wire
+from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-from swarm_polar.sim import scenarios
-from swarm_polar.sim.scenarios import robot_name
-from swarm_polar.sim.engine import world_limits
-from swarm_polar.sim.sensing import SensingModel
+from swarm_polar.nodes.stepping import STRATEGIES
+from swarm_polar.sim.world import World
 
-QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)   # a recorder may lag
-STATE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)   # never drop a step
-EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
-POSE_COLUMNS = ('x', 'y', 'theta')
 LINGER_MAX = 10.0   # s the world waits after the run for its subscribers' acknowledgements
 NOW = Duration(seconds=0)
-COMMAND_COLUMNS = ('v', 'omega')
-KEEPALIVE = 0.25    # s: lockstep, waiting for a slow robot: resend the others' compass this often
-
-
-def robot_topics(name, behaviour):
-    """Robot `name`'s own topics as the world names them: {topic: (type, publisher side)}."""
-    topics = {f'/{name}/rab': (Float64MultiArray, 'world'), f'/{name}/imu': (Imu, 'world'),
-              f'/{name}/cmd_vel': (Twist, 'robot')}
-    if behaviour.PAYLOAD:
-        topics[f'/{name}/broadcast'] = (Float64MultiArray, 'robot')
-    return topics
 
 
 def rab_rows(obs, n_payload):
@@ -82,8 +60,8 @@ def rab_rows(obs, n_payload):
     Every robot's rab table of a step (swarm 0 of obs), one after the other: the robots it
     senses in index order, then the beacons it senses in index order.
 
-    :returns: rows (K, 3 + n_payload) with columns convert.rab_columns (range, bearing,
-        landmark: convert.ROBOT or the beacon's index, payload: NaN for a beacon), and bounds
+    :returns: rows (K, 3 + n_payload) with columns graph.rab_columns (range, bearing,
+        landmark: graph.ROBOT or the beacon's index, payload: NaN for a beacon), and bounds
         (N + 1,): robot i's table is rows[bounds[i]:bounds[i + 1]]
     """
     owner, range_, bearing, payload = obs.neighbours.listed(0)
@@ -91,7 +69,7 @@ def rab_rows(obs, n_payload):
     n = obs.heading.shape[-1]
     rows = np.empty((len(owner) + len(b_owner), 3 + n_payload))
     k = len(owner)
-    rows[:k, 0], rows[:k, 1], rows[:k, 2], rows[:k, 3:] = range_, bearing, convert.ROBOT, payload
+    rows[:k, 0], rows[:k, 1], rows[:k, 2], rows[:k, 3:] = range_, bearing, graph.ROBOT, payload
     rows[k:, 0] = obs.landmark_range[0][b_owner, beacon]
     rows[k:, 1] = obs.landmark_bearing[0][b_owner, beacon]
     rows[k:, 2], rows[k:, 3:] = beacon, np.nan
@@ -109,14 +87,10 @@ class WorldNode(Node):
         super().__init__('world', **kwargs)
         self.params = p = node_params.declare(self, SwarmParams)
         self.world_params = node_params.declare(self, WorldParams)
-        self.behaviour = behaviours.get(p.behaviour)
-        n = p.robots
-        self.n_payload = len(self.behaviour.PAYLOAD)
-        self.poses = scenarios.initial_postures(p, p.seed)[None].copy()
-        self.landmarks = scenarios.landmarks(p, p.seed)[None]
-        self.sensing = SensingModel(p, [p.seed], self.landmarks)
-        self.payload = np.full((1, n, self.n_payload), np.nan)
-        self.alive = np.ones((1, n), dtype=bool)
+        self.world = World(p)
+        self.stepping = STRATEGIES[self.world_params.mode](self, self.world_params)
+        n, behaviour = p.robots, behaviours.get(p.behaviour)
+        self.n_payload = len(behaviour.PAYLOAD)
         self.command = np.zeros((n, 2))
         self.next_payload = np.full((n, self.n_payload), np.nan)
         self.got_cmd = np.zeros(n, dtype=bool)
@@ -125,44 +99,57 @@ class WorldNode(Node):
         self.expected = 0      # answers that complete the step
         self.last_heard = np.zeros(n)
         self.rejected = 0
-        self.step_index = 0
         self.state = 'waiting'
-        self.done = False
         self.sent_at = 0.0
         self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
-        self.last_keepalive = 0.0
         self.started_at = time.monotonic()
         self.run_started = None
-        self.columns = convert.rab_columns(self.behaviour)
-
-        self.clock_pub = self.create_publisher(ClockMsg, '/clock', STATE_QOS)
-        self.poses_pub = self.create_publisher(Float64MultiArray, 'swarm/poses', STATE_QOS)
-        self.commands_pub = self.create_publisher(Float64MultiArray, 'swarm/commands',
-                                                  STATE_QOS)
-        self.events_pub = self.create_publisher(String, 'swarm/events', EVENTS_QOS)
-        self.rab_pubs, self.imu_pubs, self.cmd_subs, self.payload_subs = [], [], [], []
-        for i in range(n):
-            name = robot_name(i)
-            self.rab_pubs.append(self.create_publisher(Float64MultiArray, f'{name}/rab', QOS))
-            self.imu_pubs.append(self.create_publisher(Imu, f'{name}/imu', QOS))
-            self.cmd_subs.append(self.create_subscription(
-                Twist, f'{name}/cmd_vel', lambda data, i=i: self.on_cmd(i, data), QOS,
-                raw=True))
-            if self.n_payload:
-                self.payload_subs.append(self.create_subscription(
-                    Float64MultiArray, f'{name}/broadcast',
-                    lambda data, i=i: self.on_payload(i, data), QOS, raw=True))
-        # The per-robot messages go out and come in as CDR bytes (wire.py: ~3x cheaper).
-        self.rab_wire = wire.table_encoder(self.columns)
+        self.applied = np.zeros((n, 2))
+        self._create_topics(n)
+        self.rab_wire = wire.table_encoder(graph.rab_columns(behaviour))
         self.compass_wire = wire.CompassEncoder()
-        self.poses_wire = wire.table_encoder(POSE_COLUMNS, 'robots')
-        self.commands_wire = wire.table_encoder(COMMAND_COLUMNS, 'robots')
+        self.poses_wire = wire.table_encoder(graph.POSE_COLUMNS, graph.ROBOT_ROWS)
+        self.commands_wire = wire.table_encoder(graph.COMMAND_COLUMNS, graph.ROBOT_ROWS)
         self.timer = self.create_timer(0.02, self.on_timer)
-        self.realtime_timer = None
-        self.tick_times = []
         self.get_logger().info(
             f'{p.behaviour} with {n} robots, seed {p.seed}, {p.iterations} iterations, '
             f'{self.world_params.mode}; waiting for robots')
+
+    def _create_topics(self, n):
+        """Swarm publishers; each robot's rab/imu publishers and cmd_vel/broadcast readers.
+        The per-robot messages go out and come in as CDR bytes (wire.py: ~3x cheaper)."""
+        self.clock_pub = self.create_publisher(ClockMsg, graph.CLOCK, qos.STATE)
+        self.poses_pub = self.create_publisher(Float64MultiArray, graph.POSES, qos.STATE)
+        self.commands_pub = self.create_publisher(Float64MultiArray, graph.COMMANDS, qos.STATE)
+        self.events_pub = self.create_publisher(String, graph.EVENTS, qos.EVENTS)
+        self.rab_pubs, self.imu_pubs, self.cmd_subs, self.payload_subs = [], [], [], []
+        for i in range(n):
+            name = graph.robot_name(i)
+            self.rab_pubs.append(self.create_publisher(
+                Float64MultiArray, f'{name}/{graph.RAB}', qos.ROBOT))
+            self.imu_pubs.append(self.create_publisher(Imu, f'{name}/{graph.IMU}', qos.ROBOT))
+            self.cmd_subs.append(self.create_subscription(
+                Twist, f'{name}/{graph.CMD_VEL}', lambda data, i=i: self.on_cmd(i, data),
+                qos.ROBOT, raw=True))
+            if self.n_payload:
+                self.payload_subs.append(self.create_subscription(
+                    Float64MultiArray, f'{name}/{graph.BROADCAST}',
+                    lambda data, i=i: self.on_payload(i, data), qos.ROBOT, raw=True))
+
+    @property
+    def alive(self):
+        """(N,) bool: the robots not failed."""
+        return self.world.alive[0]
+
+    @property
+    def poses(self):
+        """(N, 3) ground truth [m, m, rad]."""
+        return self.world.poses[0]
+
+    @property
+    def step_index(self):
+        """Steps done."""
+        return self.world.step_index
 
     # -- events -----------------------------------------------------------------------------
     def event(self, kind, **fields):
@@ -172,20 +159,22 @@ class WorldNode(Node):
 
     def fail(self, i, reason):
         """Mark robot i failed: stops where it is, no longer sensed."""
-        if not self.alive[0, i]:
+        if not self.alive[i]:
             return
-        self.alive[0, i] = False
+        self.world.fail([i])
         self.command[i] = 0.0
-        self.get_logger().warning(f'{robot_name(i)} failed at step {self.step_index}: {reason}')
-        self.event('failed', robot=robot_name(i), index=int(i), reason=reason)
+        name = graph.robot_name(i)
+        self.get_logger().warning(f'{name} failed at step {self.step_index}: {reason}')
+        self.event('failed', robot=name, index=int(i), reason=reason)
 
     def reject(self, i, what, why):
         """Drop a bad message from robot i, count it, warn (throttled)."""
         self.rejected += 1
-        self.get_logger().warning(f'rejected {what} from {robot_name(i)}: {why} '
+        name = graph.robot_name(i)
+        self.get_logger().warning(f'rejected {what} from {name}: {why} '
                                   f'({self.rejected} rejected so far)',
                                   throttle_duration_sec=2.0)
-        self.event('rejected', robot=robot_name(i), index=int(i), topic=what, reason=why)
+        self.event('rejected', robot=name, index=int(i), topic=what, reason=why)
 
     # -- connection -------------------------------------------------------------------------
     def connected(self, i):
@@ -202,12 +191,12 @@ class WorldNode(Node):
         missing = [i for i in range(self.params.robots) if not self.connected(i)]
         waited = time.monotonic() - self.started_at
         observers = self.poses_pub.get_subscription_count()
-        if waited < self.world_params.start_timeout and (
-                missing or observers < self.world_params.observers):
+        wanted = self.world_params.observers
+        if waited < self.world_params.start_timeout and (missing or observers < wanted):
             return
-        if observers < self.world_params.observers:
-            self.get_logger().warning(f'only {observers} of {self.world_params.observers} '
-                                      'observers connected; starting anyway')
+        if observers < wanted:
+            self.get_logger().warning(f'only {observers} of {wanted} observers connected; '
+                                      'starting anyway')
         for i in missing:
             self.fail(i, f'not connected within start_timeout = '
                          f'{self.world_params.start_timeout} s')
@@ -221,20 +210,21 @@ class WorldNode(Node):
         self.get_logger().info(f'all robots connected after {waited:.1f} s; running')
         self.event('started', robots=int(self.alive.sum()), discovery_seconds=waited)
         self.publish_state()
-        if self.world_params.mode == 'lockstep':
-            self.publish_sensing()
-        else:
-            period = self.params.t_s / self.world_params.realtime_factor
-            self.publish_sensing()
-            self.realtime_timer = self.create_timer(period, self.on_realtime_tick)
+        self.publish_sensing()
+        self.stepping.begin()
 
     # -- replies ----------------------------------------------------------------------------
+    def _taking(self, i, got):
+        """Whether an answer of robot i is taken now (running, alive, not answered yet)."""
+        if self.state != 'running' or not self.alive[i]:
+            return False
+        # Lockstep: its step's answer is in, a later one is its stale stop (module doc).
+        return not (got[i] and self.stepping.first_answer_wins)
+
     def on_cmd(self, i, data):
         """A robot's velocity command (serialized Twist) for the current step."""
-        if self.state != 'running' or not self.alive[0, i]:
+        if not self._taking(i, self.got_cmd):
             return
-        if self.got_cmd[i] and self.world_params.mode == 'lockstep':
-            return   # its step's answer is in: a later one is its stale stop (see module doc)
         try:
             v, omega = wire.decode_twist(data)
         except ValueError as err:
@@ -247,17 +237,14 @@ class WorldNode(Node):
         self.answers += not self.got_cmd[i]
         self.got_cmd[i] = True
         self.last_heard[i] = time.monotonic()
-        if self.world_params.mode == 'lockstep' and self.answers >= self.expected:
-            self.maybe_advance()
+        self.stepping.on_answer()
 
     def on_payload(self, i, data):
         """A robot's broadcast payload (serialized Float64MultiArray) for the current step."""
-        if self.state != 'running' or not self.alive[0, i]:
-            return
-        if self.got_payload[i] and self.world_params.mode == 'lockstep':
+        if not self._taking(i, self.got_payload):
             return
         try:
-            payload = wire.decode_array(data, 'broadcast')[1]
+            payload = wire.decode_array(data, graph.BROADCAST)[1]
         except ValueError:
             payload = np.zeros(0)
         if len(payload) != self.n_payload or not np.all(np.isfinite(payload)):
@@ -267,8 +254,7 @@ class WorldNode(Node):
         self.next_payload[i] = payload
         self.answers += not self.got_payload[i]
         self.got_payload[i] = True
-        if self.world_params.mode == 'lockstep' and self.answers >= self.expected:
-            self.maybe_advance()
+        self.stepping.on_answer()
 
     def answered(self):
         """Mask of robots that answered the current step (cmd_vel and payload if any)."""
@@ -278,25 +264,21 @@ class WorldNode(Node):
         return ok
 
     def maybe_advance(self):
-        """Lockstep: integrate as soon as every live robot answered (on_cmd/on_payload call
-        this only once the step's answer count is complete)."""
-        live = self.alive[0]
-        if np.all(self.answered()[live]):
+        """Advance as soon as every live robot answered."""
+        if np.all(self.answered()[self.alive]):
             self.advance()
 
     # -- stepping ---------------------------------------------------------------------------
     def publish_sensing(self):
         """Publish compass and RAB readings of the current step to every live robot."""
-        p = self.params
-        obs = self.sensing.sense(self.poses, self.payload, self.alive, time=None)
-        rows, bounds = rab_rows(obs, self.n_payload)
-        stamp = step_stamp(self.step_index, p.t_s)
+        rows, bounds = rab_rows(self.world.sense(), self.n_payload)
+        stamp = step_stamp(self.step_index, self.params.t_s)
         self.got_cmd[:] = False
         self.got_payload[:] = False
-        live = np.flatnonzero(self.alive[0]).tolist()
+        live = np.flatnonzero(self.alive).tolist()
         self.answers, self.expected = 0, len(live) * (2 if self.n_payload else 1)
         self.sent_at = time.monotonic()
-        compasses = self.compass_wire.encode_headings(self.poses[0, :, 2], stamp)
+        compasses = self.compass_wire.encode_headings(self.poses[:, 2], stamp)
         tables = self.rab_wire.encode_split(rows, bounds)
         self.compass_sent = compasses
         imu_pubs, rab_pubs = self.imu_pubs, self.rab_pubs
@@ -304,21 +286,19 @@ class WorldNode(Node):
             imu_pubs[i].publish(compasses[i])
             rab_pubs[i].publish(tables[i])
 
+    def resend_compass(self, i):
+        """Send robot i its compass of the current step again (the lockstep keepalive)."""
+        self.imu_pubs[i].publish(self.compass_sent[i])
+
     def advance(self):
-        """Apply the commands, integrate one step, publish the new state."""
-        p = self.params
-        live = self.alive[0]
-        v = np.where(live, self.command[:, 0], 0.0)
-        omega = np.where(live, self.command[:, 1], 0.0)
-        v, omega = world_limits(v, omega, p)
-        self.applied = np.column_stack([v, omega])
-        self.poses = kinematics.integrate(self.poses, v[None], omega[None], p.t_s)
-        self.payload = np.where(live[:, None], self.next_payload, np.nan)[None]
-        self.step_index += 1
+        """Step the world with the robots' commands, publish the new state, sense again."""
+        self.world.advance(self.command[None, :, 0], self.command[None, :, 1],
+                           self.next_payload[None])
+        self.applied = self.world.last_command[0]
         self.publish_state(commands=True)
-        if self.step_index >= p.iterations:
+        if self.step_index >= self.params.iterations:
             self.finish(ok=True)
-        elif self.world_params.mode == 'lockstep':
+        else:
             self.publish_sensing()
 
     def publish_state(self, commands=False):
@@ -326,40 +306,16 @@ class WorldNode(Node):
         clock = ClockMsg()
         clock.clock.sec, clock.clock.nanosec = step_stamp(self.step_index, self.params.t_s)
         self.clock_pub.publish(clock)
-        self.poses_pub.publish(self.poses_wire.encode(self.poses[0]))
+        self.poses_pub.publish(self.poses_wire.encode(self.poses))
         if commands:
             self.commands_pub.publish(self.commands_wire.encode(self.applied))
 
-    def on_realtime_tick(self):
-        """Realtime: integrate with the latest commands, then sense the next step."""
-        if self.state != 'running':
-            return
-        self.tick_times.append(time.monotonic())
-        self.advance()
-        if self.state == 'running':
-            self.publish_sensing()
-
     def on_timer(self):
-        """Start-up matching, deadlines."""
+        """Start-up matching; the stepping's deadlines."""
         if self.state == 'waiting':
             self.try_start()
         elif self.state == 'running':
-            now = time.monotonic()
-            deadline = self.world_params.deadline
-            if self.world_params.mode == 'lockstep':
-                if now - self.sent_at > KEEPALIVE and now - self.last_keepalive > KEEPALIVE:
-                    self.last_keepalive = now
-                    for i in np.flatnonzero(self.alive[0] & self.answered()):
-                        self.imu_pubs[i].publish(self.compass_sent[i])
-                if now - self.sent_at > deadline:
-                    late = np.flatnonzero(self.alive[0] & ~self.answered())
-                    for i in late:
-                        self.fail(i, f'no answer within deadline = {deadline} s')
-                    if self.alive.any():
-                        self.maybe_advance()
-            else:
-                for i in np.flatnonzero(self.alive[0] & (now - self.last_heard > deadline)):
-                    self.fail(i, f'silent for more than deadline = {deadline} s')
+            self.stepping.on_timer(time.monotonic())
             if not self.alive.any():   # nobody left to simulate
                 self.get_logger().error('every robot failed; giving up')
                 self.finish(ok=False)
@@ -371,15 +327,10 @@ class WorldNode(Node):
         self.state = 'finished'
         self.ok = ok
         wall = time.monotonic() - (self.run_started or self.started_at)
-        failed = [int(i) for i in np.flatnonzero(~self.alive[0])]
-        period = np.diff(self.tick_times)
-        timing = {}
-        if len(period):      # realtime: how closely the step period was held
-            timing = {'period_mean': float(period.mean()), 'period_std': float(period.std()),
-                      'period_max': float(period.max()),
-                      'period_target': self.params.t_s / self.world_params.realtime_factor}
+        failed = [int(i) for i in np.flatnonzero(~self.alive)]
         self.event('finished', ok=ok, failed=failed, rejected=self.rejected,
-                   wall_seconds=wall, final_postures=self.poses[0].tolist(), **timing)
+                   wall_seconds=wall, final_postures=self.poses.tolist(),
+                   **self.stepping.timing())
         rate = self.step_index / wall if wall > 0 else math.inf
         self.get_logger().info(f'finished: {self.step_index} steps in {wall:.2f} s '
                                f'({rate:.0f} steps/s), {len(failed)} failed')
@@ -401,7 +352,7 @@ class WorldNode(Node):
         waited = time.monotonic() - self.finished_at
         if waited > LINGER_MAX:
             return True
-        live = np.flatnonzero(self.alive[0])   # a failed robot's process may be gone
+        live = np.flatnonzero(self.alive)   # a failed robot's process may be gone
         pubs = [self.clock_pub, self.poses_pub, self.commands_pub, self.events_pub]
         pubs += [pub for i in live for pub in (self.rab_pubs[i], self.imu_pubs[i])
                  if pub.get_subscription_count() > 1]

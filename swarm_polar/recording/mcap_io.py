@@ -36,15 +36,13 @@ from mcap_ros2._cdr import CdrWriter
 from mcap_ros2._dynamic import serialize_dynamic
 from mcap_ros2.decoder import DecoderFactory
 
-from swarm_polar import __version__
+from swarm_polar import __version__, graph
 from swarm_polar.core.errors import InputError, SwarmPolarError
 from swarm_polar.recording.schemas import schema_text
 
-CLOCK, POSES, COMMANDS, METRICS, EVENTS, TF = ('/clock', '/swarm/poses', '/swarm/commands',
-                                               '/swarm/metrics', '/swarm/events', '/tf')
-TYPES = {CLOCK: 'rosgraph_msgs/msg/Clock', POSES: 'std_msgs/msg/Float64MultiArray',
-         COMMANDS: 'std_msgs/msg/Float64MultiArray', METRICS: 'std_msgs/msg/Float64MultiArray',
-         EVENTS: 'std_msgs/msg/String', TF: 'tf2_msgs/msg/TFMessage'}
+_RUN_TOPICS = (graph.CLOCK, graph.POSES, graph.COMMANDS, graph.METRICS, graph.EVENTS, graph.TF)
+CLOCK, POSES, COMMANDS, METRICS, EVENTS, TF = (graph.absolute(t) for t in _RUN_TOPICS)
+TYPES = {graph.absolute(t): graph.TYPES[t] for t in _RUN_TOPICS}   # the graph contract's
 RELIABLE_QOS = ('- history: 3\n  depth: 0\n  reliability: 1\n  durability: 2\n'
                 '  deadline:\n    sec: 9223372036\n    nsec: 854775807\n'
                 '  lifespan:\n    sec: 9223372036\n    nsec: 854775807\n'
@@ -143,7 +141,7 @@ class RunWriter:
             self.stream.close()
 
 
-def table_message(values, columns, rows_label='robots'):
+def table_message(values, columns, rows_label=graph.ROBOT_ROWS):
     """Float64MultiArray as a dict, for the dynamic encoder."""
     m, c = values.shape
     return {'layout': {'dim': [{'label': rows_label, 'size': m, 'stride': m * c},

@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 
-from swarm_polar import __version__
+from swarm_polar import __version__, graph
 from swarm_polar.core import run_metrics
 from swarm_polar.core.timebase import step_stamp, step_time
 from swarm_polar.recording import mcap_io
@@ -32,7 +32,7 @@ class StepRecorder:
         self.writer = writer
         self.params = params
         self.columns = run_metrics.step_columns(params.behaviour)
-        self.names = [scenarios.robot_name(i) for i in range(params.robots)]
+        self.names = [graph.robot_name(i) for i in range(params.robots)]
         self.tf = mcap_io.TfEncoder(self.names)
         lms = scenarios.landmarks(params, params.seed)
         self.landmarks = lms
@@ -56,7 +56,7 @@ class StepRecorder:
         ns = stamp_ns(step, self.params.t_s)
         row = self.metrics_row(step, poses, alive)
         self.writer.write_dict(mcap_io.METRICS, mcap_io.table_message(
-            row[None], self.columns, 'metrics'), ns)
+            row[None], self.columns, graph.METRIC_ROWS), ns)
         self.writer.write_cdr(mcap_io.TF, mcap_io.TYPES[mcap_io.TF], self.tf.encode(poses, ns),
                               ns)
 
@@ -81,11 +81,11 @@ def write_batch_run(path, params, times_poses_commands, failed_at, force=False):
                     'event': 'failed', 'robot': rec.names[i], 'index': int(i),
                     'step': int(step), 'reason': 'failed by the experiment'})}, ns)
             writer.write_dict(mcap_io.CLOCK, {'clock': mcap_io.stamp(ns)}, ns)
-            writer.write_dict(mcap_io.POSES, mcap_io.table_message(poses[k], ('x', 'y', 'theta')),
+            writer.write_dict(mcap_io.POSES, mcap_io.table_message(poses[k], graph.POSE_COLUMNS),
                               ns)
             if k > 0:
                 writer.write_dict(mcap_io.COMMANDS, mcap_io.table_message(
-                    commands[k], ('v', 'omega')), ns)
+                    commands[k], graph.COMMAND_COLUMNS), ns)
             rec.write_step(step, poses[k], alive)
         writer.write_dict(mcap_io.EVENTS, {'data': json.dumps({
             'event': 'finished', 'ok': True, 'step': int(steps[-1]),

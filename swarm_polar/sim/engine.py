@@ -7,8 +7,9 @@ One step k (at sim time k t_s), for every swarm of the batch at once:
   1. sense: RAB readings of neighbours and beacons, with the payloads broadcast in step k-1;
   2. decide: behaviour + posture law + wheel limits (`robot_step`, the same code a robot node
      runs);
-  3. the world applies the wheel limits again (physics), then integrates the exact
-     zero-order-hold unicycle step over t_s.
+  3. the world's step (sim/world.py, the function the ROS world node calls too): wheel
+     limits again (physics), failed robots stand still, the exact zero-order-hold unicycle
+     step over t_s, payloads heard next step.
 This is the order the ROS world follows in lockstep mode, so both engines give the same
 trajectories. Arrays are float64, deterministic for a seed; each seed draws from its own
 streams, so a seed gives the same run alone or in a batch.
@@ -19,11 +20,8 @@ import time as wallclock
 
 import numpy as np
 
-from swarm_polar.core import behaviours, kinematics
-from swarm_polar.core.timebase import step_time
-from swarm_polar.core.errors import ParameterError
-from swarm_polar.sim import scenarios
-from swarm_polar.sim.sensing import SensingModel
+from swarm_polar.core import behaviours
+from swarm_polar.sim.world import World
 
 
 @dataclasses.dataclass
@@ -40,14 +38,8 @@ class Trace:
         return np.array(self.times), np.array(self.poses), np.array(self.commands)
 
 
-def world_limits(v, omega, params):
-    """The wheel limits the world applies to any command (a robot cannot cheat physics)."""
-    return kinematics.saturate(v, omega, params.wheel_radius, params.wheel_base,
-                               params.wheel_max)
-
-
-class BatchEngine:
-    """B swarms of N robots stepped together."""
+class BatchEngine(World):
+    """B swarms of N robots stepped together: every robot's controller, then the world's step."""
 
     def __init__(self, params, seeds=None, initial=None):
         """
@@ -55,53 +47,15 @@ class BatchEngine:
         :param seeds: seeds of the B swarms
         :param initial: optional (N, 3) or (B, N, 3) initial postures, overriding the seeds'
         """
-        self.params = params
-        self.seeds = [params.seed] if seeds is None else [int(s) for s in seeds]
-        if not self.seeds:
-            raise ParameterError('seeds: at least one seed is needed')
+        super().__init__(params, seeds, initial)
         self.behaviour = behaviours.get(params.behaviour)
-        if initial is None:
-            initial = np.stack([scenarios.initial_postures(params, s) for s in self.seeds])
-        initial = np.broadcast_to(np.asarray(initial, dtype=float),
-                                  (len(self.seeds), params.robots, 3)).copy()
-        self.poses = initial
-        self.initial = initial.copy()
-        b, n = len(self.seeds), params.robots
-        self.landmarks = np.stack([scenarios.landmarks(params, s) for s in self.seeds])
-        self.sensing = SensingModel(params, self.seeds, self.landmarks)
-        self.payload = np.full((b, n, len(self.behaviour.PAYLOAD)), np.nan)
-        self.memory = behaviours.initial_memory(params.behaviour, (b, n))
-        self.alive = np.ones((b, n), dtype=bool)
-        self.failed_at = np.full((b, n), -1)
-        self.step_index = 0
-        self.last_command = np.zeros((b, n, 2))
-
-    @property
-    def time(self):
-        """Sim time [s] of the next step (nanosecond-quantised, as in a message stamp)."""
-        return step_time(self.step_index, self.params.t_s)
-
-    def fail(self, robots, seed_index=None):
-        """Mark robots failed from now on: they stop where they are and are no longer sensed."""
-        rows = slice(None) if seed_index is None else seed_index
-        idx = np.asarray(robots, dtype=int)
-        newly = self.alive[rows, idx]
-        self.alive[rows, idx] = False
-        self.failed_at[rows, idx] = np.where(newly, self.step_index, self.failed_at[rows, idx])
+        self.memory = behaviours.initial_memory(params.behaviour, self.alive.shape)
 
     def step(self):
         """Advance every swarm by one control iteration."""
-        p = self.params
-        obs = self.sensing.sense(self.poses, self.payload, self.alive, self.time)
-        v, omega, payload, memory = behaviours.robot_step(obs, self.memory, p)
-        v, omega = world_limits(v, omega, p)
-        v = np.where(self.alive, v, 0.0)
-        omega = np.where(self.alive, omega, 0.0)
-        self.poses = kinematics.integrate(self.poses, v, omega, p.t_s)
-        self.payload = np.where(self.alive[..., None], payload, np.nan)
-        self.memory = memory
-        self.last_command = np.stack([v, omega], axis=-1)
-        self.step_index += 1
+        v, omega, payload, self.memory = behaviours.robot_step(self.sense(), self.memory,
+                                                               self.params)
+        self.advance(v, omega, payload)
 
     def run(self, iterations=None, trace_every=0, trackers=(), progress=None, failures=None):
         """

@@ -24,11 +24,6 @@ def rng(seed, stream):
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(stream,)))
 
 
-def robot_name(i):
-    """Name (relative namespace) of robot i in both engines: robot_<i>."""
-    return f'robot_{i}'
-
-
 def random_postures(params, seed):
     """(N, 3) postures uniform in the workspace square, headings uniform in [-pi, pi)."""
     g = rng(seed, STREAM_POSTURES)

@@ -12,7 +12,7 @@ from rclpy.node import Node
 from ros_helpers import reap, ROOT
 
 from swarm_polar.core import behaviours
-from swarm_polar.nodes.world import robot_topics
+from swarm_polar.graph import robot_topics
 
 N = 3
 ROBOT_TOPICS_IN = {'rab': 'std_msgs/msg/Float64MultiArray', 'imu': 'sensor_msgs/msg/Imu'}
@@ -63,12 +63,10 @@ def test_topic_names_types_and_counts(ros_env):
         for name, kind in expected.items():
             assert topics[name] == [kind], name
         for i in range(N):
-            # world.robot_topics (what the recorder waits for) names the same topics
+            # graph.robot_topics (what the recorder waits for) names the same topics
             own = {t: (kind, 'world' if t.rsplit('/', 1)[1] in ROBOT_TOPICS_IN else 'robot')
                    for t, kind in expected.items() if t.startswith(f'/robot_{i}/')}
-            assert {t: (f"{cls.__module__.split('.')[0]}/msg/{cls.__name__}", side)
-                    for t, (cls, side) in robot_topics(f'robot_{i}', behaviours.get(
-                        'flocking')).items()} == own
+            assert robot_topics(i, behaviours.get('flocking')) == own
             for name in ROBOT_TOPICS_IN:          # world -> robot i
                 assert node.count_publishers(f'/robot_{i}/{name}') == 1
                 assert node.count_subscribers(f'/robot_{i}/{name}') == 1

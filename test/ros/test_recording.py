@@ -182,7 +182,7 @@ def test_dynamic_encoder_writes_what_rclpy_writes():
 def test_tf_encoder_writes_what_the_dynamic_encoder_writes():
     """The recorder's /tf template gives, byte for byte, the dynamic encoding of tf_message
     (frame names of one and two digits shift the CDR alignment of the numbers)."""
-    from swarm_polar.sim.scenarios import robot_name
+    from swarm_polar.graph import robot_name
     writer = mcap_io.RunWriter.__new__(mcap_io.RunWriter)
     writer.encoders = {}
     g = np.random.default_rng(4)

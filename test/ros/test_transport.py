@@ -92,7 +92,7 @@ WRITER = r'''
 import time, rclpy
 from std_msgs.msg import String
 from rclpy.duration import Duration
-from swarm_polar.nodes.world import EVENTS_QOS
+from swarm_polar.nodes.qos import EVENTS as EVENTS_QOS
 rclpy.init()
 node = rclpy.create_node('writer')
 pub = node.create_publisher(String, '/swarm/events', EVENTS_QOS)
@@ -109,7 +109,7 @@ print(time.monotonic() - sent if acked else 'never')
 EVENT_READER = r'''
 import time, rclpy
 from std_msgs.msg import String
-from swarm_polar.nodes.world import EVENTS_QOS
+from swarm_polar.nodes.qos import EVENTS as EVENTS_QOS
 rclpy.init()
 node = rclpy.create_node('event_reader')
 got = []

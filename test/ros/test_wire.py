@@ -9,9 +9,10 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 
+from swarm_polar import graph
 from swarm_polar.nodes import convert, wire
 
-COLUMN_SETS = [convert.RAB_COLUMNS, convert.RAB_COLUMNS + ('rank', 'heading', 'v_ref', 'w_ref'),
+COLUMN_SETS = [graph.RAB_COLUMNS, graph.RAB_COLUMNS + ('rank', 'heading', 'v_ref', 'w_ref'),
                ('x', 'y', 'theta'), ('v', 'omega')]
 
 
@@ -44,14 +45,14 @@ def test_encoder_bytes_take_the_shortcut_and_other_bytes_the_reader(monkeypatch)
     recognise (another byte order, labels or frame_id) still decode, through the reader."""
     g = np.random.default_rng(9)
     values = g.normal(size=(5, 3))
-    table = wire.table_encoder(convert.RAB_COLUMNS).encode(values)
+    table = wire.table_encoder(graph.RAB_COLUMNS).encode(values)
     compass = wire.CompassEncoder().encode(0.7, (5, 6))
     twist = wire.TwistEncoder().encode(0.25, -0.5)
     other_labels = serialize_message(convert.table(values, ('a', 'b', 'c')))
     imu = convert.fill_imu(Imu(), 0.7, (5, 6))
     imu.header.frame_id = 'base_link'
     framed = serialize_message(imu)
-    decoder = wire.TableDecoder(convert.RAB_COLUMNS)
+    decoder = wire.TableDecoder(graph.RAB_COLUMNS)
     expected = (decoder.decode(table), wire.decode_compass(compass),
                 wire.decode_twist(twist), decoder.decode(other_labels),
                 wire.decode_compass(framed))
@@ -114,14 +115,14 @@ def test_twist_round_trip():
 
 
 def test_malformed_bytes_are_value_errors():
-    table = serialize_message(convert.table(np.ones((3, 3)), convert.RAB_COLUMNS))
+    table = serialize_message(convert.table(np.ones((3, 3)), graph.RAB_COLUMNS))
     for bad in (b'', b'\x00\x01', table[:30], table[:-8]):
         with pytest.raises(ValueError):
-            wire.decode_table(bad, convert.RAB_COLUMNS)
+            wire.decode_table(bad, graph.RAB_COLUMNS)
         with pytest.raises(ValueError):
-            wire.TableDecoder(convert.RAB_COLUMNS).decode(bad)
+            wire.TableDecoder(graph.RAB_COLUMNS).decode(bad)
     with pytest.raises(ValueError, match='expected 4 columns, got 3'):
-        wire.decode_table(table, convert.RAB_COLUMNS + ('rank',))
+        wire.decode_table(table, graph.RAB_COLUMNS + ('rank',))
     imu = serialize_message(convert.fill_imu(Imu(), 0.0, (0, 0)))
     for bad in (b'\x00\x01\x00\x00\x07', imu[:40]):
         with pytest.raises(ValueError, match='malformed Imu'):
@@ -136,7 +137,7 @@ def test_batched_encoders_give_each_item_the_bytes_of_the_single_encoders():
     """What the world and a robot process serialize together is, message for message, what
     the one-message encoders (checked against rclpy above) give."""
     g = np.random.default_rng(11)
-    table = wire.table_encoder(convert.RAB_COLUMNS + ('rank',))
+    table = wire.table_encoder(graph.RAB_COLUMNS + ('rank',))
     rows = g.normal(size=(40, 4))
     bounds = [0, 0, 1, 9, 9, 23, 40]                 # empty tables too
     assert table.encode_split(rows, bounds) == [

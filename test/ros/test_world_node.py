@@ -18,10 +18,12 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
+from swarm_polar import graph
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.nodes import convert
 from swarm_polar.nodes.robot import RobotNode
-from swarm_polar.nodes.world import EVENTS_QOS, QOS, WorldNode, rab_rows
+from swarm_polar.nodes.qos import EVENTS as EVENTS_QOS, ROBOT as QOS
+from swarm_polar.nodes.world import WorldNode, rab_rows
 from swarm_polar.sim import scenarios
 from swarm_polar.sim.sensing import SensingModel
 
@@ -53,7 +55,7 @@ def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
     for i in range(robots):
         seen = nb.valid[0, i]
         robot_rows = np.column_stack([nb.range[0, i][seen], nb.bearing_all()[0, i][seen],
-                                      np.full(seen.sum(), convert.ROBOT)]
+                                      np.full(seen.sum(), graph.ROBOT)]
                                      + [nb.payload_all(c)[0, i][seen] for c in range(4)])
         lm = np.flatnonzero(obs.landmark_valid[0, i])
         beacon_rows = np.column_stack([obs.landmark_range[0, i, lm],
@@ -140,7 +142,7 @@ def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
     ex.add_node(world)
     ex.add_node(fake)
     assert _spin(ex, lambda: any(e['event'] == 'finished' for e in fake.events), timeout=30)
-    assert not world.alive[0, 0]
+    assert not world.alive[0]
     failed = [e for e in fake.events if e['event'] == 'failed']
     assert failed and failed[0]['robot'] == 'robot_0' and failed[0]['step'] == 2
     assert 'deadline' in failed[0]['reason']
@@ -178,10 +180,10 @@ def _close(ex, *nodes):
 
 def test_robot_stops_when_sensing_goes_stale(ctx):
     robot, probe, ex, got, rab, imu = _robot_and_probe(ctx)
-    rows = np.array([[5.0, 0.5, convert.ROBOT]])   # one neighbour 5 m away, ahead-left
-    good = serialize_message(convert.table(rows, convert.RAB_COLUMNS))
+    rows = np.array([[5.0, 0.5, graph.ROBOT]])   # one neighbour 5 m away, ahead-left
+    good = serialize_message(convert.table(rows, graph.RAB_COLUMNS))
     rab.publish(good[:-12])                         # malformed: ignored, no answer
-    rab.publish(serialize_message(convert.table(rows[:, :2], convert.RAB_COLUMNS[:2])))
+    rab.publish(serialize_message(convert.table(rows[:, :2], graph.RAB_COLUMNS[:2])))
     imu.publish(b'\x00\x01\x00\x00\x07')            # not an Imu: ignored
     _spin(ex, lambda: False, timeout=0.5)
     assert not got and robot.rab is None and robot.compass is None
@@ -202,7 +204,7 @@ def test_a_compass_with_the_answered_stamp_keeps_a_robot_fresh_and_is_no_new_ste
     # once it stops coming.
     robot, probe, ex, got, rab, imu = _robot_and_probe(ctx)
     compass = convert.fill_imu(Imu(), 0.0, (7, 0))
-    rab.publish(convert.table(np.array([[5.0, 0.5, convert.ROBOT]]), convert.RAB_COLUMNS))
+    rab.publish(convert.table(np.array([[5.0, 0.5, graph.ROBOT]]), graph.RAB_COLUMNS))
     imu.publish(compass)
     assert _spin(ex, lambda: len(got) >= 1, timeout=10)
     for _ in range(8):                      # 0.8 s of keepalives, stale_after is 0.3 s

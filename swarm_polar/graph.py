@@ -1,0 +1,76 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The ROS graph's contract: topic names, message types, QoS and table layouts.
+
+Every node (world, robot, metrics, the spawner's monitor), the recorder's file layout
+(recording/mcap_io.py) and the spawner's Fast DDS profile read them from here. It imports
+nothing (no ROS either), so every layer may use it; nodes/qos.py turns the QoS below into
+rclpy profiles.
+
+Names are relative (a swarm runs in any namespace) except /clock. Robot i's own topics live in
+its namespace robot_<i>.
+"""
+
+import dataclasses
+
+CLOCK = '/clock'
+POSES = 'swarm/poses'          # world -> observers: (N, 3) x, y, theta a step
+COMMANDS = 'swarm/commands'    # world -> observers: (N, 2) v, omega applied a step
+EVENTS = 'swarm/events'        # world -> all: JSON events (std_msgs/String)
+METRICS = 'swarm/metrics'      # metrics node -> all: (1, K) labelled metrics a step
+TF = '/tf'                     # recorded only: world -> robot_<i> frames
+RAB, IMU, CMD_VEL, BROADCAST = 'rab', 'imu', 'cmd_vel', 'broadcast'   # per robot
+
+TYPES = {CLOCK: 'rosgraph_msgs/msg/Clock', POSES: 'std_msgs/msg/Float64MultiArray',
+         COMMANDS: 'std_msgs/msg/Float64MultiArray', METRICS: 'std_msgs/msg/Float64MultiArray',
+         EVENTS: 'std_msgs/msg/String', TF: 'tf2_msgs/msg/TFMessage',
+         RAB: 'std_msgs/msg/Float64MultiArray', IMU: 'sensor_msgs/msg/Imu',
+         CMD_VEL: 'geometry_msgs/msg/Twist', BROADCAST: 'std_msgs/msg/Float64MultiArray'}
+WORLD_WRITERS = (CLOCK, POSES, COMMANDS, EVENTS)   # the world's swarm-level publishers
+
+# Tables (std_msgs/Float64MultiArray): dim[0] = rows (label below), dim[1] = columns (labels
+# joined by ',').
+POSE_COLUMNS = ('x', 'y', 'theta')
+COMMAND_COLUMNS = ('v', 'omega')
+RAB_COLUMNS = ('range', 'bearing', 'landmark')   # then the behaviour's payload columns
+ROBOT = -1.0                                     # 'landmark' value of a robot reading
+ROBOT_ROWS, RAB_ROWS, METRIC_ROWS, PAYLOAD_LABEL = 'robots', 'rows', 'metrics', 'payload'
+
+
+@dataclasses.dataclass(frozen=True)
+class Qos:
+    """A topic's QoS: reliable, keep-last `depth`, volatile or transient local."""
+
+    depth: int
+    transient_local: bool = False
+
+
+ROBOT_QOS = Qos(100)      # per-robot topics: a recorder may lag
+STATE_QOS = Qos(1000)     # swarm topics: a slow recorder never loses a step
+EVENTS_QOS = Qos(1000, transient_local=True)   # a late joiner still gets 'started'
+
+
+def absolute(topic: str) -> str:
+    """The topic's name in the root namespace (what a recording calls it)."""
+    return topic if topic.startswith('/') else '/' + topic
+
+
+def robot_name(i: int) -> str:
+    """Name (relative namespace) of robot i in both engines: robot_<i>."""
+    return f'robot_{i}'
+
+
+def rab_columns(behaviour) -> tuple[str, ...]:
+    """Column names of a robot's rab table for a behaviour module."""
+    return RAB_COLUMNS + tuple(behaviour.PAYLOAD)
+
+
+def robot_topics(i: int, behaviour) -> dict[str, tuple[str, str]]:
+    """Robot i's own topics: {absolute name: (type, publisher side 'world' or 'robot')}."""
+    name = robot_name(i)
+    topics = {f'/{name}/{RAB}': (TYPES[RAB], 'world'), f'/{name}/{IMU}': (TYPES[IMU], 'world'),
+              f'/{name}/{CMD_VEL}': (TYPES[CMD_VEL], 'robot')}
+    if behaviour.PAYLOAD:
+        topics[f'/{name}/{BROADCAST}'] = (TYPES[BROADCAST], 'robot')
+    return topics

@@ -1,0 +1,105 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+When the world steps: the two strategies of the world node's parameter `mode`.
+
+- `Lockstep` advances as soon as every live robot answered the step, and a robot's first
+  answer of a step is its answer. While it waits longer than KEEPALIVE for a slow robot, it
+  sends the robots that answered their compass of the step again every KEEPALIVE (same stamp:
+  the robots take it as fresh sensing, not as a new step), so their sensing does not go stale
+  and they publish no stop that could land in a step. A robot that has not answered within
+  `deadline` s is failed.
+- `Realtime` advances on a wall-clock timer (t_s / realtime_factor) with the latest commands;
+  a robot silent for more than `deadline` s is failed.
+
+Each strategy talks to the node through: node.answers / node.expected (answers of the step),
+node.advance(), node.fail(i, reason), node.answered() (mask), node.resend_compass(i),
+node.sent_at (when the step's sensing went out), node.alive (live robots).
+"""
+
+import time
+
+import numpy as np
+
+KEEPALIVE = 0.25    # s: lockstep, waiting for a slow robot: resend the others' compass this often
+
+
+class Lockstep:
+    """Step when every live robot answered."""
+
+    first_answer_wins = True
+
+    def __init__(self, node, world_params):
+        self.node = node
+        self.deadline = world_params.deadline
+        self.last_keepalive = 0.0
+
+    def begin(self):
+        """Nothing to start: the first step's sensing is out, answers drive the rest."""
+
+    def on_answer(self):
+        """An answer came in: advance once the step's answers are complete."""
+        node = self.node
+        if node.answers >= node.expected:
+            node.maybe_advance()
+
+    def on_timer(self, now):
+        """Keepalives for the robots that answered; fail the ones past the deadline."""
+        node = self.node
+        if now - node.sent_at > KEEPALIVE and now - self.last_keepalive > KEEPALIVE:
+            self.last_keepalive = now
+            for i in np.flatnonzero(node.alive & node.answered()):
+                node.resend_compass(i)
+        if now - node.sent_at > self.deadline:
+            for i in np.flatnonzero(node.alive & ~node.answered()):
+                node.fail(i, f'no answer within deadline = {self.deadline} s')
+            if node.alive.any():
+                node.maybe_advance()
+
+    def timing(self):
+        """No period to report."""
+        return {}
+
+
+class Realtime:
+    """Step on a wall-clock timer with the latest commands."""
+
+    first_answer_wins = False
+
+    def __init__(self, node, world_params):
+        self.node = node
+        self.deadline = world_params.deadline
+        self.period = node.params.t_s / world_params.realtime_factor
+        self.ticks = []
+
+    def begin(self):
+        """Start the step timer."""
+        self.node.create_timer(self.period, self.tick)
+
+    def tick(self):
+        """One step with the latest commands."""
+        if self.node.state != 'running':
+            return
+        self.ticks.append(time.monotonic())
+        self.node.advance()
+
+    def on_answer(self):
+        """Answers only update the latest commands."""
+
+    def on_timer(self, now):
+        """Fail the robots silent for longer than the deadline."""
+        node = self.node
+        for i in np.flatnonzero(node.alive & (now - node.last_heard > self.deadline)):
+            node.fail(i, f'silent for more than deadline = {self.deadline} s')
+
+    def timing(self):
+        """How closely the step period was held [s]."""
+        period = np.diff(self.ticks)
+        if not len(period):
+            return {}
+        return {'period_mean': float(period.mean()), 'period_std': float(period.std()),
+                'period_max': float(period.max()),
+                'period_p95': float(np.percentile(period, 95)), 'period_target': self.period}
+
+
+STRATEGIES = {'lockstep': Lockstep, 'realtime': Realtime}

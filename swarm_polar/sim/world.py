@@ -1,0 +1,105 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The world both engines step: ground truth of B swarms and the one step function.
+
+`World` holds the postures, the beacons, the payloads robots broadcast, which robots are
+alive, and the sensing model. `World.sense()` gives every robot its readings of the current
+step; `World.advance(v, omega, payload)` applies one step of physics to whatever the robots
+commanded:
+
+  1. the wheel limits (a robot cannot cheat physics: eq. 6 saturation, again);
+  2. failed robots stand still;
+  3. the exact zero-order-hold unicycle step over t_s (eq. 1);
+  4. payloads: a live robot's finite broadcast reaches its neighbours next step; a failed
+     robot, or a malformed or non-finite broadcast, broadcasts nothing (NaN).
+
+The batch engine (engine.py) computes the commands with `robot_step` for all robots at once;
+the ROS world node (nodes/world.py) takes them from the robots' messages. Both call this
+`advance`, so a lockstep ROS run and a batch run give the same trajectories.
+"""
+
+import numpy as np
+
+from swarm_polar.core import behaviours, kinematics
+from swarm_polar.core.errors import ParameterError
+from swarm_polar.core.timebase import step_time
+from swarm_polar.sim import scenarios
+from swarm_polar.sim.sensing import SensingModel
+
+
+def world_limits(v, omega, params):
+    """The wheel limits the world applies to any command (a robot cannot cheat physics)."""
+    return kinematics.saturate(v, omega, params.wheel_radius, params.wheel_base,
+                               params.wheel_max)
+
+
+def step(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
+         payload: np.ndarray, params):
+    """
+    One step of physics for B swarms of N robots (the module docstring's steps 1-4).
+
+    :param poses: (B, N, 3) [m, m, rad]
+    :param alive: (B, N) bool
+    :param v: (B, N) commanded linear speeds [m/s]
+    :param omega: (B, N) commanded angular speeds [rad/s]
+    :param payload: (B, N, P) what each robot broadcast this step
+    :returns: (poses (B, N, 3), payload (B, N, P) heard next step, applied (B, N, 2) v, omega)
+    """
+    v, omega = world_limits(v, omega, params)
+    v = np.where(alive, v, 0.0)
+    omega = np.where(alive, omega, 0.0)
+    poses = kinematics.integrate(poses, v, omega, params.t_s)
+    heard = alive[..., None] & np.isfinite(payload).all(axis=-1, keepdims=True)
+    return poses, np.where(heard, payload, np.nan), np.stack([v, omega], axis=-1)
+
+
+class World:
+    """Ground truth of B swarms of N robots, stepped by `advance`."""
+
+    def __init__(self, params, seeds=None, initial=None):
+        """
+        :param params: SwarmParams of the run (params.seed is used when seeds is None)
+        :param seeds: seeds of the B swarms
+        :param initial: optional (N, 3) or (B, N, 3) initial postures, overriding the seeds'
+        """
+        self.params = params
+        self.seeds = [params.seed] if seeds is None else [int(s) for s in seeds]
+        if not self.seeds:
+            raise ParameterError('seeds: at least one seed is needed')
+        behaviour = behaviours.get(params.behaviour)
+        b, n = len(self.seeds), params.robots
+        if initial is None:
+            initial = np.stack([scenarios.initial_postures(params, s) for s in self.seeds])
+        self.poses = np.broadcast_to(np.asarray(initial, dtype=float), (b, n, 3)).copy()
+        self.initial = self.poses.copy()
+        self.landmarks = np.stack([scenarios.landmarks(params, s) for s in self.seeds])
+        self.sensing = SensingModel(params, self.seeds, self.landmarks)
+        self.payload = np.full((b, n, len(behaviour.PAYLOAD)), np.nan)
+        self.alive = np.ones((b, n), dtype=bool)
+        self.failed_at = np.full((b, n), -1)
+        self.step_index = 0
+        self.last_command = np.zeros((b, n, 2))
+
+    @property
+    def time(self) -> float:
+        """Sim time [s] of the current step (nanosecond-quantised, as in a message stamp)."""
+        return step_time(self.step_index, self.params.t_s)
+
+    def sense(self):
+        """Observation of every robot at the current step (failed robots are not sensed)."""
+        return self.sensing.sense(self.poses, self.payload, self.alive, self.time)
+
+    def fail(self, robots, seed_index=None):
+        """Mark robots failed from now on: they stop where they are and are no longer sensed."""
+        rows = slice(None) if seed_index is None else seed_index
+        idx = np.asarray(robots, dtype=int)
+        newly = self.alive[rows, idx]
+        self.alive[rows, idx] = False
+        self.failed_at[rows, idx] = np.where(newly, self.step_index, self.failed_at[rows, idx])
+
+    def advance(self, v, omega, payload):
+        """Apply one step of physics to the robots' commands (see `step`)."""
+        self.poses, self.payload, self.last_command = step(self.poses, self.alive, v, omega,
+                                                           payload, self.params)
+        self.step_index += 1
