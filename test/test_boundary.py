@@ -27,7 +27,7 @@ def test_importing_core_and_sim_imports_no_ros_module():
 def test_no_source_outside_nodes_mentions_ros_packages():
     for path in (ROOT / 'swarm_polar').rglob('*.py'):
         rel = path.relative_to(ROOT / 'swarm_polar')
-        if rel.parts[0] in ('nodes', 'recording') or rel.name == 'spawner.py':
+        if rel.parts[0] in ('nodes', 'recording', 'spawner'):
             continue
         text = path.read_text()
         for name in ROS_MODULES:

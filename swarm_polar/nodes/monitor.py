@@ -43,11 +43,12 @@ class _State:
 class Monitor:
     """Follow a run from the spawner process."""
 
-    def __init__(self, params, say, progress=True):
+    def __init__(self, params, say, progress=True, view=None):
         """
         :param params: SwarmParams of the run
         :param say: callable(text) for reports (failures, crashes, the end)
         :param progress: also report progress every few seconds
+        :param view: stream the run to Rerun while it runs: 'spawn' (a viewer) or 'web'
         """
         self.params = params
         self.say = say
@@ -67,8 +68,13 @@ class Monitor:
         self.finished = None
         self.clock = None
         self.poses_seen = 0
+        self.last_poses = None   # the latest swarm/poses (bytes), for a summary after Ctrl-C
         self.state = _State(params.robots)
         self.landmarks = scenarios.landmarks(params, params.seed)
+        self.view = None
+        if view is not None:
+            from swarm_polar.recording.live import LiveView
+            self.view = LiveView(params, view)
         self.tracker = behaviours.get(params.behaviour).timing(params, self.landmarks[None])
 
     def on_event(self, msg):
@@ -99,21 +105,53 @@ class Monitor:
         return clock.sec + clock.nanosec * 1e-9
 
     def on_poses(self, data):
-        """Feed ground truth to the trackers (the k-th poses message is step k)."""
-        if self.tracker is None:
+        """Keep the latest ground truth; feed it to the tracker and the live view (the k-th
+        poses message is step k)."""
+        self.last_poses = data
+        step = self.poses_seen
+        self.poses_seen += 1
+        if self.tracker is None and self.view is None:
             return
         try:
             self.state.poses = self.poses_wire.decode(data)[None]
         except ValueError as err:
             self.say(f'spawn_swarm: malformed swarm/poses ignored: {err}')
             return
-        self.state.time = step_time(self.poses_seen, self.params.t_s)
-        self.poses_seen += 1
-        self.tracker.update(self.state)
+        self.state.time = step_time(step, self.params.t_s)
+        if self.tracker is not None:
+            self.tracker.update(self.state)
+        if self.view is not None:
+            self.view.step(step, self.state.poses[0], self.state.alive[0])
+
+    def steps_seen(self):
+        """How many swarm/poses messages (steps + 1) arrived."""
+        return self.poses_seen
+
+    def end(self):
+        """The world's 'finished' event, or (Ctrl-C) the same fields from the last poses."""
+        if self.finished is not None:
+            return self.finished
+        poses = self.poses_wire.decode(self.last_poses)
+        return {'final_postures': poses.tolist(), 'step': self.poses_seen - 1,
+                'failed': [int(i) for i in np.flatnonzero(~self.state.alive[0])],
+                'wall_seconds': time.monotonic() - (self.started or time.monotonic())}
 
     def timing(self):
         """Tracker summary of the run (empty when no tracker applies)."""
         return self.tracker.summary()[0] if self.tracker is not None else {}
+
+    def close(self, wait=True):
+        """Finish the live view (with wait, the web viewer stays up until Ctrl-C)."""
+        if self.view is None:
+            return
+        self.view.close()
+        if self.view.url is not None and wait:
+            self.say(f'spawn_swarm: the live view stays at {self.view.url} ; Ctrl-C to leave')
+            try:
+                while True:
+                    time.sleep(1)
+            except KeyboardInterrupt:
+                pass
 
     def watch(self, swarm, timeout=0.0):
         """Spin until the run finishes, the world dies or the timeout passes; exit status."""

@@ -53,7 +53,8 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
     :param until: optional callable() -> bool; spinning stops when it returns True
     :param patient: later signals are ignored too (the recorder: finishing its file must not
         be cut short)
-    :returns: exit status: 0, or 2 for bad parameters
+    :returns: exit status: 0, 130 when a signal (Ctrl-C, SIGTERM) stopped it, 2 for bad
+        parameters
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = []
@@ -82,11 +83,11 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
         while rclpy.ok() and not stop and not (until is not None and until()):
             executor.spin_until_future_complete(never, timeout_sec=SLICE)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass   # Ctrl-C is how a node is stopped (as in the Jazzy demos): status 0
+        stop.append(signal.SIGINT)   # Ctrl-C is how a node is stopped (as in the Jazzy demos)
     finally:
         for node in nodes:
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
-    return status
+    return 130 if stop else status

@@ -7,7 +7,7 @@ import pytest
 
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
-from swarm_polar.spawner import MANY_PROCESSES
+from swarm_polar.spawner.dds import MANY_PROCESSES
 
 from ros_helpers import batch, ROOT, spawn
 

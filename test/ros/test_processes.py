@@ -207,6 +207,33 @@ def test_ctrl_c_stops_every_process_within_seconds(ros_env):
         reap(proc)
 
 
+def test_ctrl_c_in_realtime_writes_the_summary_of_the_steps_so_far(tmp_path, ros_env):
+    out = tmp_path / 'rt.json'
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'rendezvous.yaml'), '--with-world',
+                   '--robots', '4', '--processes', '2', '--set', 'mode=realtime',
+                   '--set', 'realtime_factor=4', '--record', str(tmp_path / 'rt.mcap'),
+                   '--json', str(out)]
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        probe = ClockProbe()
+        try:
+            assert probe.wait_for(2.0)
+        finally:
+            probe.close()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=20)
+        assert proc.returncode == 130, err[-2000:]
+        assert 'exited with status' not in err, err[-2000:]   # every child: 0 or 130
+        run = json.loads(out.read_text())['runs'][0]
+        assert run['interrupted'] and 2.0 / 0.22 <= run['steps'] < 2000
+        assert len(run['final_postures']) == 4 and run['failed'] == []
+        assert run['landmarks'] == [list(scenarios.landmarks(
+            SwarmParams(behaviour='rendezvous', robots=4), 0)[0])]
+    finally:
+        reap(proc)
+
+
 def test_two_swarms_at_once_do_not_see_each_other(tmp_path, ros_env):
     config = ROOT / 'config' / 'aggregation.yaml'
     procs = []

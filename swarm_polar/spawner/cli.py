@@ -1,0 +1,215 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The spawner's command line: `scripts/spawn_swarm.py` (`ros2 run swarm_polar spawn_swarm`).
+
+    scripts/spawn_swarm.py --params-file config/aggregation.yaml --with-world --robots 10
+
+Every process reads one generated params file holding the fully merged parameters (defaults <
+--params-file < run options < --set), so all nodes agree. The spawner hosts a small monitor
+node that prints progress from /clock and swarm/events, stops every process it started when the
+run ends or on Ctrl-C, and exits 0 when the run finished, 1 when a node crashed or the run did
+not finish, 2 for a user mistake, 130 on Ctrl-C (after writing the --json summary of the steps
+so far).
+"""
+
+import argparse
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+
+from swarm_polar.core.errors import SwarmPolarError
+from swarm_polar.core.params import RobotParams, WorldParams
+from swarm_polar.run_options import add_run_options, params_from_args, positive_int
+from swarm_polar.spawner import dds
+from swarm_polar.spawner.processes import default_processes, leave, split, Swarm
+
+RECORDER_WAIT = 30.0   # s the spawner waits for the metrics node to finish its file
+
+
+def view_target(text):
+    """Argparse type of --view: 'spawn', 'web' or a path ending in .rrd."""
+    if text in ('spawn', 'web') or text.endswith('.rrd'):
+        return text
+    raise argparse.ArgumentTypeError(f'{text!r}: expected spawn, web or a FILE.rrd')
+
+
+def build_parser():
+    """Command-line options of the spawner."""
+    parser = argparse.ArgumentParser(
+        prog='spawn_swarm', description='Start N robot nodes (and optionally the world).')
+    add_run_options(parser, config_flags=('--params-file', '--config'))
+    parser.add_argument('--processes', type=positive_int, metavar='P',
+                        help='robot processes (default: one per core; P = N: one per robot)')
+    parser.add_argument('--with-world', action='store_true',
+                        help='also start the world node (the one-command run)')
+    parser.add_argument('--record', metavar='RUN.mcap',
+                        help='record the run to MCAP with the metrics node (needs --with-world)')
+    parser.add_argument('--force', action='store_true', help='overwrite an existing --record file')
+    parser.add_argument('--topics', nargs='+', default=[], metavar='TOPIC',
+                        help='with --record: also record these topics (globs, e.g. '
+                             "'/robot_*/cmd_vel'); every robot's topics cost N messages a step")
+    parser.add_argument('--json', metavar='OUT.json',
+                        help='write the run summary (same layout as swarm-polar sim --json)')
+    parser.add_argument('--domain-id', type=int, metavar='ID',
+                        help='ROS_DOMAIN_ID (default: $ROS_DOMAIN_ID, or a run-specific one '
+                             'with --with-world)')
+    parser.add_argument('--timeout', type=float, default=0.0, metavar='S',
+                        help='give up after S seconds of wall time (0: never)')
+    parser.add_argument('--full-nodes', action='store_true',
+                        help='robots with parameter services and rosout (more memory)')
+    parser.add_argument('--view', nargs='?', const='spawn', type=view_target,
+                        metavar='spawn|web|FILE.rrd',
+                        help='stream the run to Rerun while it runs: a spawned viewer (the '
+                             'default), the web viewer, or a .rrd file')
+    parser.add_argument('--quiet', action='store_true',
+                        help='no progress lines (failures are still reported)')
+    return parser
+
+
+@dataclasses.dataclass
+class Plan:
+    """What one spawner run starts: parameters, processes, recorder options."""
+
+    params: object
+    world_params: object
+    robot_params: object
+    groups: list
+    record: list | None
+
+
+def plan(args):
+    """Parameters, robot groups and recorder options of a run; SwarmPolarError if wrong."""
+    params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
+                                                                       RobotParams))
+    record = None
+    if args.record:
+        if not args.with_world:
+            raise SwarmPolarError('--record needs --with-world (the spawner starts the '
+                                  'metrics node next to the world it starts)')
+        from swarm_polar.recording.mcap_io import check_output
+        record = ['--output', check_output(args.record, args.force)]
+        record += ['--force'] if args.force else []
+        record += ['--topics', *args.topics] if args.topics else []
+    if args.with_world:   # the world waits for the monitor (and recorder) before step 0
+        world_params = world_params.replace(
+            observers=world_params.observers + 1 + (record is not None))
+    processes = args.processes or default_processes(params.robots)
+    if processes > params.robots:
+        msg = f'--processes {processes} is more than --robots {params.robots}'
+        raise SwarmPolarError(msg)
+    return Plan(params, world_params, robot_params, split(params.robots, processes), record)
+
+
+def say(text):
+    """A report line on stderr."""
+    print(text, file=sys.stderr, flush=True)
+
+
+def run(args):
+    """Run the swarm; leaves the process with the exit status (processes.leave)."""
+    interrupted = []
+
+    def on_sigint(signum, frame):
+        # Ctrl-C / SIGINT always stops the swarm, even when the spawner was started from a
+        # non-interactive shell in the background (which starts it with SIGINT ignored). The
+        # status says so even if the KeyboardInterrupt is swallowed on its way.
+        interrupted.append(signum)
+        if len(interrupted) == 1:   # later ones: the stop (SIGINT, SIGTERM, SIGKILL) goes on
+            raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, on_sigint)
+    run_plan = plan(args)
+    tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
+    env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),
+                                domain_id=args.domain_id, with_world=args.with_world)
+    params_path = os.path.join(tmp.name, 'params.yaml')
+    from swarm_polar.nodes.params import overrides_yaml
+    with open(params_path, 'w') as stream:
+        stream.write(overrides_yaml(run_plan.params, run_plan.world_params,
+                                    run_plan.robot_params))
+    if not args.quiet:
+        p = run_plan.params
+        say(f'spawn_swarm: {p.behaviour}, {p.robots} robots in {len(run_plan.groups)} '
+            f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
+            f'{", with world" if args.with_world else ""}')
+    os.environ.update(own)
+    from swarm_polar.nodes.monitor import Monitor
+
+    swarm = Swarm(env, params_path, run_plan.groups, args.with_world,
+                  lean=not args.full_nodes, record=run_plan.record)
+    monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view)
+    if monitor.view is not None and monitor.view.url is not None:
+        say(f'spawn_swarm: live view at {monitor.view.url}')
+    try:
+        status = supervise(swarm, monitor, args.timeout)
+    finally:
+        swarm.stop()
+        tmp.cleanup()
+    monitor.close(wait=not interrupted)
+    leave(report(args, run_plan, swarm, monitor, 130 if interrupted else status))
+
+
+def supervise(swarm, monitor, timeout):
+    """Watch the run to its end (and the recorder to its file's end); the exit status."""
+    try:
+        status = monitor.watch(swarm, timeout=timeout)
+        recorder = swarm.child('metrics')
+        if recorder is not None:      # let the metrics node finish the file by itself
+            try:
+                recorder.wait(timeout=RECORDER_WAIT)
+            except subprocess.TimeoutExpired:
+                say(f'spawn_swarm: the metrics node did not finish within {RECORDER_WAIT:.0f} '
+                    's: the recording is incomplete')
+                status = status or 1
+    except KeyboardInterrupt:
+        say('spawn_swarm: interrupted, stopping every process')
+        status = 130
+    return status
+
+
+def report(args, run_plan, swarm, monitor, status):
+    """Crashed processes, the --json summary, where the recording is; the final status."""
+    crashed = swarm.crashed()
+    for label, code in crashed:
+        say(f'spawn_swarm: process "{label}" exited with status {code}')
+    if status == 0 and crashed:
+        status = 1
+    if args.json and monitor.steps_seen() > 0:
+        write_summary(args.json, run_plan.params, monitor, crashed, interrupted=status == 130)
+        if not args.quiet:
+            say(f'spawn_swarm: wrote {args.json}')
+    if run_plan.record is not None and not args.quiet:
+        say(f'spawn_swarm: recorded {args.record} (replay: swarm-polar replay {args.record})')
+    return status
+
+
+def write_summary(path, params, monitor, crashed, interrupted=False):
+    """The --json summary, same layout as swarm-polar sim --json (engine 'ros')."""
+    from swarm_polar.sim import results, scenarios
+
+    end = monitor.end()
+    initial = scenarios.initial_postures(params, params.seed)
+    record = results.run_record(params, params.seed, initial, end['final_postures'],
+                                monitor.landmarks, timing=monitor.timing(),
+                                failed=end['failed'], steps=end['step'])
+    record['crashed_processes'] = [label for label, _ in crashed]
+    record['rejected_messages'] = end.get('rejected', 0)
+    record['steps'] = end['step']
+    if interrupted:
+        record['interrupted'] = True
+    doc = results.summarise('ros', params, [record], wall_seconds=end.get('wall_seconds'))
+    results.write_json(path, doc)
+
+
+def main(argv=None):
+    """Entry point of spawn_swarm."""
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except SwarmPolarError as err:
+        print(f'spawn_swarm: error: {err}', file=sys.stderr)
+        return 2

@@ -1,0 +1,152 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The spawner's DDS environment: which ROS_DOMAIN_ID, discovery range and Fast DDS profile the
+processes of a run get.
+
+Localhost discovery, configured by the spawner's own Fast DDS profile. With
+ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps adds a shared-memory transport and a UDP
+transport announcing to the first few local participant ports to whatever a profile says, and
+both come with Fast DDS's default socket buffers. So when the range is LOCALHOST and the user
+chose no transports of their own, the spawner's children (and its monitor) get the range
+SYSTEM_DEFAULT (rmw leaves the transports alone) and localhost_profile(), which does what
+LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
+- 4 MB socket buffers (Linux caps them at net.core.rmem_max / wmem_max): with the default
+  sizes a burst of datagrams overflowed a receiving socket (RcvbufErrors in /proc/net/snmp)
+  and every lost sample waited for a reliable repair: discovery of 100 robots in one process
+  took 3-4 s instead of < 1 s, and 100 robots in one process over UDP alone ran at 2-4 steps/s
+  instead of ~75;
+- shared memory only up to MANY_PROCESSES processes (its port locks fail at 100 processes
+  here, and participants beyond the first few never met the world over rmw's UDP), never for
+  the monitor (it leaves no shared-memory files behind when the spawner exits without a DDS
+  teardown, see processes.leave());
+- with shared memory (and for the monitor) 20 initial announcements 0.25 s apart instead of 5
+  0.1 s apart: a participant that starts a second or two after another (the world after the
+  monitor) otherwise met it only at its next periodic announcement, ~3 s later;
+- a 50 ms heartbeat for the writers of the swarm topics: their readers acknowledge a sample
+  only when asked, and the world, which leaves once its observers acknowledged every step,
+  otherwise waited for the default 3 s heartbeat after each run.
+"""
+
+import os
+import random
+import time
+
+from swarm_polar import graph
+from swarm_polar.core.errors import SwarmPolarError
+
+MANY_PROCESSES = 16
+SOCKET_BUFFER = 4 * 2 ** 20   # bytes
+ANNOUNCEMENTS = (20, 250_000_000)   # initial announcements: count, period [ns]
+HEARTBEAT = 50_000_000        # ns, writers of SWARM_WRITERS
+SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
+PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
+TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
+RANGE_ENV = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
+_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>{shm_descriptor}
+      <transport_descriptor>
+        <transport_id>swarm_polar_udp</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+        <maxInitialPeersRange>120</maxInitialPeersRange>
+        <sendBufferSize>{buffer}</sendBufferSize>
+        <receiveBufferSize>{buffer}</receiveBufferSize>
+      </transport_descriptor>
+    </transport_descriptors>
+    <participant profile_name="swarm_polar_localhost" is_default_profile="true">
+      <rtps>
+        <builtin>{discovery}
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>{shm_transport}
+          <transport_id>swarm_polar_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>{writers}
+  </profiles>
+</dds>
+"""
+_SHM_DESCRIPTOR = """
+      <transport_descriptor>
+        <transport_id>swarm_polar_shm</transport_id>
+        <type>SHM</type>
+      </transport_descriptor>"""
+_DISCOVERY = """
+          <discovery_config>
+            <initialAnnouncements>
+              <count>{count}</count>
+              <period><sec>0</sec><nanosec>{period}</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>"""
+_WRITER = """
+    <data_writer profile_name="{topic}">
+      <times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod></times>
+    </data_writer>"""
+
+
+def localhost_profile(shared_memory, announce):
+    """
+    The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, shared
+    memory if asked, the longer initial announcements if asked, the swarm writers' heartbeat.
+    """
+    count, period = ANNOUNCEMENTS
+    return _PROFILE.format(
+        buffer=SOCKET_BUFFER,
+        shm_descriptor=_SHM_DESCRIPTOR if shared_memory else '',
+        shm_transport='\n          <transport_id>swarm_polar_shm</transport_id>'
+        if shared_memory else '',
+        discovery=_DISCOVERY.format(count=count, period=period) if announce else '',
+        writers=''.join(_WRITER.format(topic=t, period=HEARTBEAT) for t in SWARM_WRITERS))
+
+
+def use_localhost_profile(env, path, shared_memory, announce):
+    """
+    Give env's participants localhost_profile() (written to path), if its discovery range is
+    LOCALHOST and the user chose no transports of their own; otherwise leave env alone.
+    Returns whether it did.
+    """
+    if env.get(RANGE_ENV) != 'LOCALHOST' or TRANSPORT_SETTINGS & set(env):
+        return False
+    with open(path, 'w') as stream:
+        stream.write(localhost_profile(shared_memory, announce))
+    env[PROFILES_ENV] = path
+    env[RANGE_ENV] = 'SYSTEM_DEFAULT'
+    return True
+
+
+def environments(base, tmp, processes, domain_id=None, with_world=False):
+    """
+    The environment of the children and the spawner's own (its monitor).
+
+    :param base: the spawner's environment (os.environ)
+    :param tmp: a folder for the profiles (lives as long as the run)
+    :param processes: robot processes of the run (shared memory only up to MANY_PROCESSES)
+    :param domain_id: --domain-id, or None: $ROS_DOMAIN_ID, else a run-specific one if the
+        spawner starts the world
+    :returns: (children's env, the spawner's own variables to set)
+    """
+    env = dict(base)
+    if domain_id is not None:
+        if not 0 <= domain_id <= 101:
+            raise SwarmPolarError(f'--domain-id {domain_id}: allowed 0..101')
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    elif 'ROS_DOMAIN_ID' not in env and with_world:
+        env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 101))
+    env.setdefault(RANGE_ENV, 'LOCALHOST')
+    own = {k: env[k] for k in ('ROS_DOMAIN_ID', RANGE_ENV, *TRANSPORT_SETTINGS) if k in env}
+    few = processes <= MANY_PROCESSES
+    use_localhost_profile(env, os.path.join(tmp, 'fastdds_children.xml'),
+                          shared_memory=few, announce=few)
+    # The monitor's own participant: UDP only, so that it leaves no shared-memory files
+    # behind when the spawner exits without a DDS teardown (see processes.leave()).
+    if not use_localhost_profile(own, os.path.join(tmp, 'fastdds_monitor.xml'),
+                                 shared_memory=False, announce=True) \
+            and not TRANSPORT_SETTINGS & set(own):
+        own['FASTDDS_BUILTIN_TRANSPORTS'] = 'UDPv4'   # SUBNET etc.: rmw keeps the builtins
+    return env, own

@@ -1,0 +1,98 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The processes of a run: start the world, the metrics node and the robot groups, watch for
+crashes, stop them all (SIGINT, then SIGTERM, then SIGKILL, STOP_GRACE s apart).
+
+Children run in their own sessions with a parent-death signal (nodes/runtime.py), so Ctrl-C
+reaches only the spawner, and the spawner's death stops them all.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
+FINE = (0, 130, -signal.SIGINT, -signal.SIGTERM)   # exit statuses that are not a crash
+
+
+def default_processes(robots):
+    """A few processes: one per core, and no more than the robots."""
+    return max(1, min(robots, os.cpu_count() or 1))
+
+
+def split(robots, processes):
+    """Robot indices of each process, as contiguous blocks of near-equal size."""
+    base, extra = divmod(robots, processes)
+    out, start = [], 0
+    for k in range(processes):
+        size = base + (1 if k < extra else 0)
+        out.append(list(range(start, start + size)))
+        start += size
+    return [b for b in out if b]
+
+
+class Swarm:
+    """The child processes of one run."""
+
+    def __init__(self, env, params_path, groups, with_world, lean, record=None):
+        self.env = env
+        self.children = []   # (label, Popen)
+        ros = ['--ros-args', '--params-file', params_path]
+        if record is not None:
+            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *ros])
+        if with_world:
+            self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
+        for group in groups:
+            cmd = ['-m', 'swarm_polar.nodes.robot_group',
+                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []), *ros]
+            self.start(f'robots {group[0]}-{group[-1]}', cmd)
+
+    def start(self, label, args):
+        """Start one child in its own session (Ctrl-C reaches only the spawner)."""
+        proc = subprocess.Popen([sys.executable, *args], env=self.env, start_new_session=True)
+        self.children.append((label, proc))
+
+    def child(self, label):
+        """The child process with this label, or None."""
+        return next((p for name, p in self.children if name == label), None)
+
+    def world(self):
+        """The world process, if started here."""
+        return self.child('world')
+
+    def crashed(self):
+        """Labels and exit codes of children that exited with an error."""
+        return [(label, p.returncode) for label, p in self.children
+                if p.poll() is not None and p.returncode not in FINE]
+
+    def stop(self):
+        """SIGINT every child, then SIGTERM, then SIGKILL; wait for all of them."""
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            alive = [p for _, p in self.children if p.poll() is None]
+            if not alive:
+                return
+            for p in alive:
+                try:
+                    p.send_signal(sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + STOP_GRACE
+            while time.monotonic() < deadline and any(p.poll() is None for p in alive):
+                time.sleep(0.05)
+
+
+def leave(status):
+    """
+    Exit with `status` now, without destroying the monitor's node.
+
+    By then every child is stopped and every file written. Destroying the node could block
+    forever inside Fast DDS (seen after the world gave up on 100 robot processes: a thread
+    waiting for a writer's mutex while holding the GIL, so no Python timeout could end it),
+    and the monitor's participant (UDP only, see dds.environments) leaves nothing behind to clean.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
