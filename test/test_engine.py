@@ -7,7 +7,7 @@ import pytest
 
 from swarm_polar.core.errors import InputError
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.sim import scenarios, sensing
+from swarm_polar.sim import kernels, scenarios, sensing
 from swarm_polar.sim.engine import BatchEngine
 
 
@@ -37,7 +37,8 @@ def test_tree_neighbour_search_equals_all_pairs(monkeypatch):
     dense = BatchEngine(p, seeds=[0, 1])
     assert dense.sensing.dense
     dense.run()
-    monkeypatch.setattr(sensing, 'DENSE_MAX', 10)
+    monkeypatch.setattr(kernels, 'ALL_PAIRS_MAX', 10)
+    monkeypatch.setattr(kernels, 'AVAILABLE', False)     # the cKDTree, not the cell lists
     tree = BatchEngine(p, seeds=[0, 1])
     assert not tree.sensing.dense
     tree.run()

@@ -67,7 +67,7 @@ def test_engine_with_and_without_kernels_is_bit_identical(monkeypatch, behaviour
 @pytest.mark.parametrize('grid', [False, True])
 def test_select_and_first_with_equal_the_numpy_readings(monkeypatch, grid):
     if grid:        # cell lists for a finite radius even at this size
-        monkeypatch.setattr(kernels, 'GRID_MIN', 0)
+        monkeypatch.setattr(kernels, 'ALL_PAIRS_MAX', 0)
     g = np.random.default_rng(5)
     xy = np.round(g.uniform(0.0, 30.0, size=(4, 60, 2)), 1)    # a coarse grid: many ties
     alive = g.random((4, 60)) > 0.1
@@ -91,7 +91,7 @@ def test_select_and_first_with_equal_the_numpy_readings(monkeypatch, grid):
 @pytest.mark.parametrize('behaviour', ['aggregation', 'rendezvous', 'flocking'])
 @pytest.mark.parametrize('workspace', [12.0, 60.0])
 def test_large_swarm_cell_lists_equal_the_tree(monkeypatch, behaviour, workspace):
-    # 450 robots (above DENSE_MAX) with a 5 m radius, crowded (12 x 12 m: the busiest robot
+    # 450 robots (above ALL_PAIRS_MAX) with a 5 m radius, crowded (12 x 12 m: the busiest robot
     # senses most of the swarm) or sparse (60 x 60 m): the kernels' cell lists, every step,
     # give bit for bit what the cKDTree path gives.
     p = SwarmParams(behaviour=behaviour, robots=450, iterations=120, workspace=workspace,

@@ -19,7 +19,9 @@ import numpy as np
 
 AVAILABLE = importlib.util.find_spec('numba') is not None    # an accelerator, not a requirement
 MIN_PAIRS = 50_000    # below this many pairs per step numpy is as fast as loading the kernels
-GRID_MIN = 400        # cell lists instead of all pairs above this many robots (finite radius)
+# All pairs up to this many robots; above, for a finite radius, cell lists (here) or a cKDTree
+# (sensing.py).
+ALL_PAIRS_MAX = 400
 SLACK = 1e-9          # cells are this much wider than the radius (the exact test is d <= r)
 
 
@@ -56,7 +58,7 @@ def dense_sensing(xy, radius, alive):
 
 def _gridded(radius, n):
     """Whether to search cell lists (finite radius, large swarm) rather than all pairs."""
-    return math.isfinite(radius) and n > GRID_MIN
+    return math.isfinite(radius) and n > ALL_PAIRS_MAX
 
 
 def select(xy, radius, alive):
@@ -64,7 +66,7 @@ def select(xy, radius, alive):
     (near, far, seen) of every robot, without building the pair arrays.
 
     The same ranges, masks and choices as dense_sensing (rows run in parallel threads): over
-    all pairs, or for a finite radius and more than GRID_MIN robots over the 3 x 3 cells (side
+    all pairs, or for a finite radius and more than ALL_PAIRS_MAX robots over the 3 x 3 cells (side
     just over the radius) around each robot, whose cost grows with the neighbours a robot has,
     not with N.
     """

@@ -14,9 +14,16 @@ and the same for beacons within `landmark_range`. The compass reports the headin
 from an Imu quaternion (angles.compass). Failed robots are not sensed. Noise and
 dropout (off by default) come from the run's seeded sensing stream.
 
-Neighbour search: all pairs for small swarms or an infinite radius; for large swarms with a
-finite radius, numba cell lists (kernels.select) or, without numba or with noise, a cKDTree.
-Readings built as arrays are padded to the largest neighbour count M of the step.
+Readings come in one of three representations (core.observation.Readings), chosen per step:
+- `AllPairsReadings`: (B, N, N) arrays, reading j of robot i is robot j: small swarms
+  (kernels.ALL_PAIRS_MAX robots at most) or an infinite radius;
+- `KernelReadings`: the numba kernels select nearest, farthest and predecessor straight from
+  the positions (all pairs, or cell lists above ALL_PAIRS_MAX robots with a finite radius),
+  building the arrays only if a behaviour asks for them: whenever numba is installed and the
+  readings are exact (no noise or dropout);
+- `NeighbourListReadings`: padded cKDTree neighbour lists (B, N, M), M the largest neighbour
+  count of the step: large swarms without numba or with noise.
+All give the same readings, to the bit (test_kernels, test_engine).
 """
 
 import math
@@ -29,73 +36,32 @@ from swarm_polar.core.observation import Observation, Readings, take_last
 from swarm_polar.sim import kernels
 from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
-DENSE_MAX = 400  # all-pairs up to this many robots (or with an infinite radius)
 TREE_SLACK = kernels.SLACK  # the tree query reaches this much further; the exact test is ours
 
 
-class GeometryReadings(Readings):
-    """Readings of a batch (B, N, M), bearing and payload computed on demand from geometry."""
+class _GeometryReadings(Readings):
+    """
+    Readings of a batch (B, N, M), bearings and payloads computed on demand from geometry.
 
-    def __init__(self, dx, dy, theta, valid, range_, neighbour, payload, bearing_noise,
-                 xy=None, lazy=None, fast=False):
+    Subclasses say where reading m of robot i comes from: `_delta` (x_j - x_i, y_j - y_i) and
+    `_sensed` (which robot j it is).
+    """
+
+    def __init__(self, *, theta, payload, bearing_noise=None):
         """
-        :param dx: (B, N, M) x_j - x_i [m, world frame], or None to compute it from xy
-        :param dy: (B, N, M) y_j - y_i [m], or None
         :param theta: (B, N) headings [rad]
-        :param valid: (B, N, M) bool (None with lazy)
-        :param range_: (B, N, M) [m] (None with lazy)
-        :param neighbour: (B, N, M) index j of each reading, or None for all pairs (j = column)
         :param payload: (B, N, P) broadcasts of the previous step
         :param bearing_noise: (B, N, M) or None
-        :param xy: (B, N, 2) positions [m] (all pairs without dx, dy)
-        :param lazy: (radius, alive) for all pairs whose range and valid arrays are built only
-            when a behaviour asks for them (numba kernels; the selected readings' ranges are
-            computed with the same formula, so the values are the same bits)
-        :param fast: select with the numba kernels from the arrays (large batches)
         """
-        self.dx, self.dy, self.theta, self.xy = dx, dy, theta, xy
-        self._valid, self._range = valid, range_
-        self.neighbour = neighbour
-        self.source = payload
-        self.noise = bearing_noise
-        self.lazy = lazy
-        self.fast = fast or lazy is not None
-        self.selection = None
-
-    def _build(self):
-        radius, alive = self.lazy
-        self._range, self._valid, selection = kernels.dense_sensing(self.xy, radius, alive)
-        self.selection = self.selection or selection
-
-    @property
-    def range(self):
-        """Ranges (B, N, M) [m]."""
-        if self._range is None:
-            self._build()
-        return self._range
-
-    @property
-    def valid(self):
-        """Validity (B, N, M) of each reading."""
-        if self._valid is None:
-            self._build()
-        return self._valid
-
-    def range_at(self, index):
-        """Range [m] of reading `index`, from the geometry when the arrays were not built."""
-        if self._range is None:
-            return distance(self._delta(0, index), self._delta(1, index))
-        return take_last(self._range, index)
+        self.theta, self.source, self.noise = theta, payload, bearing_noise
 
     def _delta(self, axis, index=None):
         """x_j - x_i (axis 0) or y_j - y_i (axis 1) of reading `index`, or of all readings."""
-        stored = self.dx if axis == 0 else self.dy
-        if stored is not None:
-            return stored if index is None else take_last(stored, index)
-        c = self.xy[..., axis]                                   # (B, N), all pairs
-        if index is None:
-            return c[:, None, :] - c[:, :, None]
-        return np.take_along_axis(c, np.broadcast_to(index, c.shape), axis=1) - c
+        raise NotImplementedError
+
+    def _sensed(self, index):
+        """Robot j of reading `index` (B, N)."""
+        raise NotImplementedError
 
     def _bearing(self, dx, dy, theta, noise):
         b = np.arctan2(dy, dx) - theta
@@ -112,26 +78,6 @@ class GeometryReadings(Readings):
         """Bearings of all readings (B, N, M)."""
         return self._bearing(self._delta(0), self._delta(1), self.theta[..., None], self.noise)
 
-    def nearest_farthest(self):
-        """As Readings.nearest_farthest, in one fused pass when numba is installed."""
-        if self.selection is None:
-            if self._range is None:
-                self.selection = kernels.select(self.xy, *self.lazy)
-            elif self.fast:
-                self.selection = kernels.nearest_farthest(self._range, self._valid)
-            else:
-                return super().nearest_farthest()
-        return self.selection
-
-    def first_with(self, column, value):
-        """As Readings.first_with, in one fused pass when the arrays were not built."""
-        if self._range is None:
-            return kernels.first_with(self.xy, *self.lazy, self.source[..., column], value)
-        return super().first_with(column, value)
-
-    def _sensed(self, index):
-        return index if self.neighbour is None else take_last(self.neighbour, index)
-
     def payload_at(self, index):
         """Payload (B, N, P) of reading `index`."""
         j = self._sensed(index)
@@ -146,21 +92,157 @@ class GeometryReadings(Readings):
         payloads computed for these readings only.
         """
         i, m = np.nonzero(self.valid[b])
-        if self.dx is not None:
-            dx, dy = self.dx[b][i, m], self.dy[b][i, m]
-        else:   # all pairs from the positions: column m is robot m
-            x, y = self.xy[b, :, 0], self.xy[b, :, 1]
-            dx, dy = x[m] - x[i], y[m] - y[i]
+        dx, dy, j = self._listed_pairs(b, i, m)
         noise = None if self.noise is None else self.noise[b][i, m]
         bearing = self._bearing(dx, dy, self.theta[b][i], noise)
-        j = m if self.neighbour is None else self.neighbour[b][i, m]
         return i, self.range[b][i, m], bearing, self.source[b][j]
+
+
+class AllPairsReadings(_GeometryReadings):
+    """All pairs: reading j of robot i is robot j (M = N), range and valid given as arrays."""
+
+    def __init__(self, *, xy, theta, valid, range_, payload, bearing_noise=None, fast=False,
+                 dx=None, dy=None):
+        """
+        :param xy: (B, N, 2) positions [m]
+        :param valid: (B, N, N) bool
+        :param range_: (B, N, N) [m]
+        :param fast: select nearest and farthest with the numba kernels (large batches)
+        :param dx: (B, N, N) x_j - x_i [m], or None to compute it from xy (and dy)
+        """
+        super().__init__(theta=theta, payload=payload, bearing_noise=bearing_noise)
+        self.xy, self.dx, self.dy = xy, dx, dy
+        self._valid, self._range = valid, range_
+        self.fast = fast
+        self.selection = None
+
+    @property
+    def range(self):
+        """Ranges (B, N, N) [m]."""
+        return self._range
+
+    @property
+    def valid(self):
+        """Validity (B, N, N) of each reading."""
+        return self._valid
+
+    def _delta(self, axis, index=None):
+        stored = self.dx if axis == 0 else self.dy
+        if stored is not None:
+            return stored if index is None else take_last(stored, index)
+        c = self.xy[..., axis]                                   # (B, N)
+        if index is None:
+            return c[:, None, :] - c[:, :, None]
+        return np.take_along_axis(c, np.broadcast_to(index, c.shape), axis=1) - c
+
+    def _sensed(self, index):
+        return index
+
+    def _listed_pairs(self, b, i, m):
+        if self.dx is not None:
+            return self.dx[b][i, m], self.dy[b][i, m], m
+        x, y = self.xy[b, :, 0], self.xy[b, :, 1]
+        return x[m] - x[i], y[m] - y[i], m
+
+    def nearest_farthest(self):
+        """As Readings.nearest_farthest, in one fused pass with the kernels."""
+        if self.selection is None:
+            if not self.fast:
+                return super().nearest_farthest()
+            self.selection = kernels.nearest_farthest(self._range, self._valid)
+        return self.selection
+
+    def payload_all(self, column):
+        """Payload column of all readings (B, N, N)."""
+        src = self.source[..., column]
+        return np.broadcast_to(src[:, None, :], self.valid.shape)
+
+
+class KernelReadings(AllPairsReadings):
+    """
+    Readings the numba kernels answer straight from the positions (all pairs, or cell lists
+    for a large swarm with a finite radius): the (B, N, N) arrays are built only if a
+    behaviour asks for them, and the selected readings' ranges are computed with the same
+    formula, so the values are the same bits.
+    """
+
+    def __init__(self, *, xy, theta, payload, radius, alive):
+        """
+        :param radius: sensing radius [m] (inf allowed)
+        :param alive: (B, N) bool: failed robots are not sensed
+        """
+        super().__init__(xy=xy, theta=theta, valid=None, range_=None, payload=payload,
+                         fast=True)
+        self.radius, self.alive = radius, alive
+
+    def _build(self):
+        self._range, self._valid, selection = kernels.dense_sensing(self.xy, self.radius,
+                                                                    self.alive)
+        self.selection = self.selection or selection
+
+    @property
+    def range(self):
+        """Ranges (B, N, N) [m], built on first use."""
+        if self._range is None:
+            self._build()
+        return self._range
+
+    @property
+    def valid(self):
+        """Validity (B, N, N), built on first use."""
+        if self._valid is None:
+            self._build()
+        return self._valid
+
+    def range_at(self, index):
+        """Range [m] of reading `index`, from the geometry while the arrays are not built."""
+        if self._range is None:
+            return distance(self._delta(0, index), self._delta(1, index))
+        return take_last(self._range, index)
+
+    def nearest_farthest(self):
+        """(near, far, seen) from the kernels' search."""
+        if self.selection is None and self._range is None:
+            self.selection = kernels.select(self.xy, self.radius, self.alive)
+        return super().nearest_farthest()
+
+    def first_with(self, column, value):
+        """As Readings.first_with, in one fused pass while the arrays are not built."""
+        if self._range is None:
+            return kernels.first_with(self.xy, self.radius, self.alive,
+                                      self.source[..., column], value)
+        return super().first_with(column, value)
+
+
+class NeighbourListReadings(_GeometryReadings):
+    """Padded neighbour lists: reading m of robot i is robot neighbour[b, i, m]."""
+
+    def __init__(self, *, dx, dy, neighbour, theta, valid, range_, payload,
+                 bearing_noise=None):
+        """
+        :param dx: (B, N, M) x_j - x_i [m, world frame]
+        :param dy: (B, N, M) y_j - y_i [m]
+        :param neighbour: (B, N, M) index j of each reading
+        :param valid: (B, N, M) bool
+        :param range_: (B, N, M) [m]
+        """
+        super().__init__(theta=theta, payload=payload, bearing_noise=bearing_noise)
+        self.dx, self.dy, self.neighbour = dx, dy, neighbour
+        self.range, self.valid = range_, valid
+
+    def _delta(self, axis, index=None):
+        stored = self.dx if axis == 0 else self.dy
+        return stored if index is None else take_last(stored, index)
+
+    def _sensed(self, index):
+        return take_last(self.neighbour, index)
+
+    def _listed_pairs(self, b, i, m):
+        return self.dx[b][i, m], self.dy[b][i, m], self.neighbour[b][i, m]
 
     def payload_all(self, column):
         """Payload column of all readings (B, N, M)."""
         src = self.source[..., column]
-        if self.neighbour is None:
-            return np.broadcast_to(src[:, None, :], self.valid.shape)
         return src[np.arange(len(src))[:, None, None], self.neighbour]
 
 
@@ -221,7 +303,7 @@ class SensingModel:
         self.noisy = params.range_noise > 0 or params.bearing_noise > 0 or params.dropout > 0
         self.rngs = [rng(s, STREAM_SENSING) for s in seeds]
         radius = params.sensing_radius
-        self.dense = math.isinf(radius) or params.robots <= DENSE_MAX
+        self.dense = math.isinf(radius) or params.robots <= kernels.ALL_PAIRS_MAX
         self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
         self.last = None   # (xy, alive, readings) of the last lazy step
 
@@ -274,6 +356,36 @@ class SensingModel:
             return False
         return self.fast if self.dense else kernels.AVAILABLE
 
+    def _readings(self, xy, theta, payload, alive):
+        """The robot readings of one step, in the representation that fits (module doc)."""
+        p = self.params
+        if self._lazy():
+            readings = KernelReadings(xy=xy, theta=theta, payload=payload,
+                                      radius=p.sensing_radius, alive=alive)
+            if self.last is not None and np.array_equal(self.last[0], xy) \
+                    and np.array_equal(self.last[1], alive):
+                # Nobody moved (a gathered rendezvous swarm at rest): the same positions give
+                # the same nearest and farthest readings, so they are not searched again.
+                readings.selection = self.last[2].selection
+            self.last = (xy.copy(), np.array(alive, copy=True), readings)
+            return readings
+        if self.fast:
+            range_, valid, _ = kernels.dense_sensing(xy, p.sensing_radius, alive)
+            dx = dy = neighbour = None
+        else:
+            dx, dy, neighbour, valid, range_ = self._pairs(xy, alive)
+        valid = np.broadcast_to(valid, range_.shape)
+        noise = None
+        if self.noisy:
+            range_, valid, noise = self._perturb(range_, valid, range_.shape[1:])
+        if neighbour is not None:
+            return NeighbourListReadings(dx=dx, dy=dy, neighbour=neighbour, theta=theta,
+                                         valid=valid, range_=range_, payload=payload,
+                                         bearing_noise=noise)
+        return AllPairsReadings(xy=xy, theta=theta, valid=valid, range_=range_,
+                                payload=payload, bearing_noise=noise, fast=self.fast,
+                                dx=dx, dy=dy)
+
     def sense(self, poses, payload, alive, time):
         """
         Observations of all robots for one step.
@@ -286,27 +398,7 @@ class SensingModel:
         p = self.params
         xy = poses[..., :2]
         theta = poses[..., 2]
-        if self._lazy():
-            readings = GeometryReadings(None, None, theta, None, None, None, payload, None,
-                                        xy=xy, lazy=(p.sensing_radius, alive))
-            if self.last is not None and np.array_equal(self.last[0], xy) \
-                    and np.array_equal(self.last[1], alive):
-                # Nobody moved (a gathered rendezvous swarm at rest): the same positions give
-                # the same nearest and farthest readings, so they are not searched again.
-                readings.selection = self.last[2].selection
-            self.last = (xy.copy(), np.array(alive, copy=True), readings)
-        else:
-            dx = dy = neighbour = None
-            if self.fast:
-                range_, valid, _ = kernels.dense_sensing(xy, p.sensing_radius, alive)
-            else:
-                dx, dy, neighbour, valid, range_ = self._pairs(xy, alive)
-            valid = np.broadcast_to(valid, range_.shape)
-            bearing_noise = None
-            if self.noisy:
-                range_, valid, bearing_noise = self._perturb(range_, valid, range_.shape[1:])
-            readings = GeometryReadings(dx, dy, theta, valid, range_, neighbour, payload,
-                                        bearing_noise, xy=xy, fast=self.fast)
+        readings = self._readings(xy, theta, payload, alive)
         # Beacons.
         lx = self.landmarks[:, None, :, 0] - xy[..., 0, None]
         ly = self.landmarks[:, None, :, 1] - xy[..., 1, None]
