@@ -39,7 +39,7 @@ def steal_percent(before, after):
     shared VM the same run is that much slower in wall time (CPU seconds are not)."""
     if before is None or after is None:
         return float('nan')
-    d = [b - a for a, b in zip(before, after)]
+    d = [b - a for a, b in zip(before, after, strict=True)]
     return 100.0 * d[7] / max(sum(d), 1)
 
 
@@ -77,7 +77,10 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     for line in err.splitlines():
         if 'all robots connected after' in line:
             discovery = float(line.split('after')[1].split('s')[0])
-    doc = json.load(open(out)) if os.path.exists(out) else None
+    doc = None
+    if os.path.exists(out):
+        with open(out) as stream:
+            doc = json.load(stream)
     run_wall = doc['wall_seconds'] if doc else float('nan')
     return {'n': n, 'processes': processes, 'iterations': iterations, 'ok': proc.returncode == 0,
             'wall_total': wall, 'run_seconds': run_wall, 'steps_per_s': iterations / run_wall,

@@ -149,7 +149,7 @@ def build_parser():
     rep.set_defaults(func=cmd_replay)
 
     pap = verbs.add_parser('paper', help="reproduce the paper's experiments and figures",
-                           description='Run the paper\'s experiments on the batch engine and '
+                           description="Run the paper's experiments on the batch engine and "
                            'write DIR/REPORT.md, DIR/figures/*.png and DIR/data/*.csv.')
     pap.add_argument('--out', required=True, metavar='DIR', help='output directory')
     pap.add_argument('--seeds', type=positive_int, default=20, metavar='S',

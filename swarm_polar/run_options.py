@@ -69,5 +69,5 @@ def params_from_args(args, extra=()):
             msg = f'unknown parameter {name!r} in --set (known: {", ".join(known)})'
             raise ParameterError(msg)
         values[owner[0]][name] = value
-    built = tuple(cls.from_mapping(v) for cls, v in zip(classes, values))
+    built = tuple(cls.from_mapping(v) for cls, v in zip(classes, values, strict=True))
     return built[0] if not extra else built

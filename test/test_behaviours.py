@@ -104,7 +104,7 @@ def test_flocking_feedforward_removes_the_chasing_lag(trajectory):
         ranks = engine.ranks()
         assert np.all(np.sort(ranks, axis=1) == np.arange(1, 11))   # one chain, every rank
     speed = base.trajectory_radius * base.trajectory_omega
-    for (s0, t0, _), (s1, t1, m1) in zip(settled[False], settled[True]):
+    for (s0, t0, _), (s1, t1, m1) in zip(settled[False], settled[True], strict=True):
         assert s0 > 0.8 * speed / base.k1 and t0 > 0.8 * speed / base.k1   # the paper's lag
         assert s1 < 0.1 * s0 and t1 < 0.1 * t0                           # removed
         assert m1 < 0.25                                                 # along the chain

@@ -43,7 +43,7 @@ def test_dense_sensing_equals_the_numpy_readings(radius):
     assert np.array_equal(near[seen], ref_near[seen])
     assert np.array_equal(far[seen], ref_far[seen])
     again = kernels.nearest_farthest(range_, got_valid)
-    for a, b in zip(again, (near, far, seen)):
+    for a, b in zip(again, (near, far, seen), strict=True):
         assert np.array_equal(a[seen], b[seen])
 
 
@@ -130,6 +130,7 @@ def test_a_swarm_at_rest_is_not_searched_again():
             now_alive[0, first[0][0, 0]] = False
         got = model.sense(now_poses, payload, now_alive, 0.44).neighbours.nearest_farthest()
         fresh = kernels.select(now_poses[..., :2], 5.0, now_alive)
-        assert got is not first and all(np.array_equal(a, b) for a, b in zip(got, fresh))
-        assert any(not np.array_equal(a, b) for a, b in zip(got, first))
+        assert got is not first
+        assert all(np.array_equal(a, b) for a, b in zip(got, fresh, strict=True))
+        assert any(not np.array_equal(a, b) for a, b in zip(got, first, strict=True))
         model.sense(poses, payload, alive, 0.66)   # back at rest for the next change

@@ -1,25 +1,63 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Lint: flake8 (line length 99) and a copyright header in every source file."""
+"""Lint: ruff with the project's ruff.toml, short functions, a copyright header everywhere."""
 
+import ast
 import pathlib
+import shutil
 import subprocess
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+
 SOURCES = ['swarm_polar', 'test', 'scripts', 'benchmarks', 'docs', 'setup.py']
+MAX_FUNCTION_LINES = 50
 
 
-def _python_files():
-    for entry in SOURCES:
+def _python_files(entries=SOURCES):
+    for entry in entries:
         path = ROOT / entry
         yield from ([path] if path.is_file() else sorted(path.rglob('*.py')))
 
 
-def test_flake8():
-    r = subprocess.run([sys.executable, '-m', 'flake8', *[str(ROOT / s) for s in SOURCES]],
-                       capture_output=True, text=True, cwd=ROOT)
+def _ruff(*args, cwd=ROOT):
+    ruff = shutil.which('ruff', path=str(ROOT / '.venv' / 'bin')) or shutil.which('ruff')
+    cmd = [ruff] if ruff else [sys.executable, '-m', 'ruff']
+    return subprocess.run([*cmd, 'check', '--no-cache', *args], capture_output=True,
+                          text=True, cwd=cwd)
+
+
+def test_ruff_is_clean_with_the_project_settings():
+    r = _ruff(*SOURCES)
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_ruff_fails_on_planted_violations(tmp_path):
+    # Each rule the project adds to flake8's: complexity, zip(strict=), files opened without
+    # `with`, double quotes; and flake8's own line length.
+    (tmp_path / 'ruff.toml').write_text((ROOT / 'ruff.toml').read_text())
+    branches = ''.join(f'    if x == {k}:\n        return {k}\n' for k in range(14))
+    (tmp_path / 'planted.py').write_text(
+        'def complex_one(x):\n' + branches + '    return -1\n\n\n'
+        'def pairs(a, b):\n    return list(zip(a, b))\n\n\n'
+        'def read(path):\n    f = open(path)\n    return f.read()\n\n\n'
+        'NAME = "double"\n'
+        f"LONG = '{'x' * 100}'\n")
+    r = _ruff('planted.py', cwd=tmp_path)
+    assert r.returncode == 1
+    for code in ('C901', 'B905', 'SIM115', 'Q000', 'E501'):
+        assert code in r.stdout, (code, r.stdout)
+
+
+def test_functions_are_short():
+    long = []
+    for path in _python_files(['swarm_polar']):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                lines = node.end_lineno - node.lineno + 1
+                if lines > MAX_FUNCTION_LINES:
+                    long.append(f'{path.relative_to(ROOT)}:{node.lineno} {node.name} ({lines})')
+    assert not long
 
 
 def test_copyright_headers():

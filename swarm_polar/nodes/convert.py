@@ -115,7 +115,7 @@ def observations(rabs, compasses, behaviour):
     l_valid = np.zeros((g, n_lm), dtype=bool)
     l_range[b_owner, j], l_bearing[b_owner, j] = b_rows[:, 0], b_rows[:, 1]
     l_valid[b_owner, j] = True
-    z, w, sec, nanosec = (np.array(c) for c in zip(*compasses))
+    z, w, sec, nanosec = (np.array(c) for c in zip(*compasses, strict=True))
     neighbours = DenseReadings(range_, bearing, valid, payload)
     return Observation(neighbours, l_range, l_bearing, l_valid, quaternion_to_yaw(z, w),
                        stamp_seconds(sec, nanosec))

@@ -35,6 +35,24 @@ def die_with_parent():
         pass
 
 
+def catch_signals(patient=False):
+    """
+    SIGINT and SIGTERM append to the returned list instead of raising; a second one has its
+    default effect unless patient (if the DDS teardown hangs).
+    """
+    stop = []
+
+    def on_signal(signum, frame):
+        stop.append(signum)
+        if not patient:
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, signal.SIG_DFL)
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_signal)
+    return stop
+
+
 def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
@@ -57,16 +75,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
         parameters
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = []
-
-    def on_signal(signum, frame):
-        stop.append(signum)
-        if not patient:   # a second signal: the default action (if the DDS teardown hangs)
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                signal.signal(sig, signal.SIG_DFL)
-
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, on_signal)
+    stop = catch_signals(patient)
     nodes = []
     try:
         nodes = build()
@@ -77,7 +86,6 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
     executor = make_executor()
     for node in nodes:
         executor.add_node(node)
-    status = 0
     never = Future()
     try:
         while rclpy.ok() and not stop and not (until is not None and until()):
@@ -90,4 +98,4 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
-    return 130 if stop else status
+    return 130 if stop else 0

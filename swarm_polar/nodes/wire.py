@@ -111,7 +111,7 @@ class ArrayEncoder:
         header = self.header
         edges = np.asarray(bounds).tolist()
         return [header((stop - start,) + tail) + data[start * size:stop * size]
-                for start, stop in zip(edges[:-1], edges[1:])]
+                for start, stop in zip(edges[:-1], edges[1:], strict=True)]
 
 
 def table_encoder(columns, rows_label=graph.RAB_ROWS):

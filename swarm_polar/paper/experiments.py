@@ -157,13 +157,14 @@ def aggregation(plan, progress):
             fin = metrics.average_distances(engine.poses[k, :, :2])
             tables['aggregation_robots'] += [
                 {'robots': n, 'seed': seed, 'robot': i, 'initial_average_distance': a,
-                 'final_average_distance': b} for i, (a, b) in enumerate(zip(ini, fin))]
+                 'final_average_distance': b}
+                for i, (a, b) in enumerate(zip(ini, fin, strict=True))]
         if n in (plan.sizes[0], 10, 100, plan.sizes[-1]):
             tables['aggregation_positions'] += _positions(n, plan.seeds[0], engine.initial[0],
                                                           engine.poses[0], p.t_close)
         if every:
             times, poses, _ = trace.arrays()
-            for t, frame in zip(times, poses):
+            for t, frame in zip(times, poses, strict=True):
                 row = {'robots': n, 'time': t}
                 for k, seed in enumerate(plan.seeds):
                     row[f'seed_{seed}'] = float(metrics.average_distances(frame[k, :, :2]).mean())
@@ -177,7 +178,7 @@ def _positions(n, seed, initial, final, t_close):
     main = metrics.main_aggregate(avg)
     return [{'robots': n, 'seed': seed, 'robot': i, 'x0': a[0], 'y0': a[1], 'x': b[0],
              'y': b[1], 'theta': b[2], 'cluster': int(c), 'main_aggregate': int(m)}
-            for i, (a, b, c, m) in enumerate(zip(initial, final, labels, main))]
+            for i, (a, b, c, m) in enumerate(zip(initial, final, labels, main, strict=True))]
 
 
 def rendezvous(plan, progress):
@@ -230,7 +231,7 @@ def flocking(plan, progress):
                         tracking_error_std=float(tracking[step].std())))
                 times, poses, _ = trace.arrays()
                 ranks = engine.ranks()[0]
-                for t, frame in zip(times, poses[:, 0]):
+                for t, frame in zip(times, poses[:, 0], strict=True):
                     desired = flocking_behaviour.desired_point(p, t)
                     tables['flocking_paths'] += [
                         dict(keys, seed=plan.seeds[0], time=t, robot=i, rank=int(ranks[i]),

@@ -36,10 +36,19 @@ def _by_size(rows, key):
 
 def aggregation(tables, directory):
     """Fig. 9-14."""
-    out = []
     rows, robots = tables.get('aggregation'), tables.get('aggregation_robots')
     if not rows:
-        return out
+        return []
+    out = [_fig09(rows, robots, directory), *_fig10_to_12(rows, directory)]
+    if tables.get('aggregation_positions'):
+        out.append(_fig13(tables['aggregation_positions'], directory))
+    if tables.get('aggregation_series'):
+        out.append(_fig14(tables['aggregation_series'], directory))
+    return out
+
+
+def _fig09(rows, robots, directory):
+    """Fig. 9: average distance per robot, initial and final."""
     sizes = [int(n) for n in values(rows, 'robots')]
     pos = np.arange(len(sizes))
     fig, ax = plt.subplots(figsize=(10, 4.5))
@@ -55,8 +64,13 @@ def aggregation(tables, directory):
     ax.set(xlabel='robots N', ylabel='average distance of a robot [m]',
            title='Fig. 9: average distance per robot, initial and final (all robots, all seeds)')
     ax.legend()
-    out.append(_save(fig, directory, 'fig09_average_distance.png'))
+    return _save(fig, directory, 'fig09_average_distance.png')
 
+
+def _fig10_to_12(rows, directory):
+    """Fig. 10-12: main aggregate, ECS and TD against N."""
+    sizes = [int(n) for n in values(rows, 'robots')]
+    out = []
     for name, key, label, scale in (
             ('fig10_main_aggregate.png', 'main_aggregate_fraction',
              '% of robots in the main aggregate', 100.0),
@@ -72,39 +86,41 @@ def aggregation(tables, directory):
         ax.set(xlabel='robots N', ylabel=label, title=f'Fig. {name[3:5]}: {label}')
         ax.legend()
         out.append(_save(fig, directory, name))
-
-    positions = tables.get('aggregation_positions')
-    if positions:
-        shown = [n for n in values(positions, 'robots') if n in (10.0, 100.0)] or \
-            values(positions, 'robots')[:2]
-        fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * len(shown), 5), squeeze=False)
-        for ax, n in zip(axes[0], shown):
-            sel = where(positions, robots=n)
-            x0, y0 = column(sel, 'x0'), column(sel, 'y0')
-            x, y = column(sel, 'x'), column(sel, 'y')
-            main = column(sel, 'main_aggregate') > 0
-            ax.scatter(x0, y0, s=12, c='lightgrey', label='initial')
-            ax.scatter(x[main], y[main], s=25, c='tab:blue', label='final, main aggregate')
-            ax.scatter(x[~main], y[~main], s=25, c='tab:orange', label='final, others')
-            ax.set(xlabel='x [m]', ylabel='y [m]', aspect='equal',
-                   title=f'Fig. 13: final positions, N = {int(n)} (seed {int(sel[0]["seed"])})')
-            ax.legend(fontsize=8)
-        out.append(_save(fig, directory, 'fig13_final_positions.png'))
-
-    series = tables.get('aggregation_series')
-    if series:
-        t = column(series, 'time')
-        seeds = [k for k in series[0] if k.startswith('seed_')]
-        fig, ax = plt.subplots(figsize=(8, 4))
-        curves = np.array([column(series, k) for k in seeds])
-        for c in curves:
-            ax.plot(t, c, color='tab:blue', alpha=0.25, lw=0.8)
-        ax.plot(t, curves.mean(axis=0), color='tab:blue', lw=2, label='mean over seeds')
-        ax.set(xlabel='time [s]', ylabel='average distance [m]',
-               title=f'Fig. 14: average distance over time, N = {int(series[0]["robots"])}')
-        ax.legend()
-        out.append(_save(fig, directory, 'fig14_average_distance_time.png'))
     return out
+
+
+def _fig13(positions, directory):
+    """Fig. 13: final positions, main aggregate highlighted."""
+    shown = [n for n in values(positions, 'robots') if n in (10.0, 100.0)] or \
+        values(positions, 'robots')[:2]
+    fig, axes = plt.subplots(1, len(shown), figsize=(5.5 * len(shown), 5), squeeze=False)
+    for ax, n in zip(axes[0], shown, strict=True):
+        sel = where(positions, robots=n)
+        x0, y0 = column(sel, 'x0'), column(sel, 'y0')
+        x, y = column(sel, 'x'), column(sel, 'y')
+        main = column(sel, 'main_aggregate') > 0
+        ax.scatter(x0, y0, s=12, c='lightgrey', label='initial')
+        ax.scatter(x[main], y[main], s=25, c='tab:blue', label='final, main aggregate')
+        ax.scatter(x[~main], y[~main], s=25, c='tab:orange', label='final, others')
+        ax.set(xlabel='x [m]', ylabel='y [m]', aspect='equal',
+               title=f'Fig. 13: final positions, N = {int(n)} (seed {int(sel[0]["seed"])})')
+        ax.legend(fontsize=8)
+    return _save(fig, directory, 'fig13_final_positions.png')
+
+
+def _fig14(series, directory):
+    """Fig. 14: average distance over time."""
+    t = column(series, 'time')
+    seeds = [k for k in series[0] if k.startswith('seed_')]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    curves = np.array([column(series, k) for k in seeds])
+    for c in curves:
+        ax.plot(t, c, color='tab:blue', alpha=0.25, lw=0.8)
+    ax.plot(t, curves.mean(axis=0), color='tab:blue', lw=2, label='mean over seeds')
+    ax.set(xlabel='time [s]', ylabel='average distance [m]',
+           title=f'Fig. 14: average distance over time, N = {int(series[0]["robots"])}')
+    ax.legend()
+    return _save(fig, directory, 'fig14_average_distance_time.png')
 
 
 def _chain(ax, frame):
@@ -119,10 +135,18 @@ def _chain(ax, frame):
 
 def flocking(tables, directory):
     """Fig. 15-19 and the feed-forward comparison."""
-    out = []
     paths = tables.get('flocking_paths')
     if not paths:
-        return out
+        return []
+    out = [*_fig15_to_18(paths, directory), _fig19(paths, directory)]
+    if tables.get('flocking_series'):
+        out.append(_flocking_errors(tables['flocking_series'], directory))
+    return out
+
+
+def _fig15_to_18(paths, directory):
+    """Fig. 15-18: snapshots of the chain along each path (paper law)."""
+    out = []
     number = 15
     for trajectory in ('circle', 'lemniscate'):
         for n in values(paths, 'robots', trajectory=trajectory):
@@ -130,7 +154,7 @@ def flocking(tables, directory):
             times = values(sel, 'time')
             fig, axes = plt.subplots(1, len(SNAPSHOT_FRACTIONS), figsize=(16, 4.3))
             desired = where(sel, robot=0.0)
-            for ax, f in zip(axes, SNAPSHOT_FRACTIONS):
+            for ax, f in zip(axes, SNAPSHOT_FRACTIONS, strict=True):
                 t = times[min(len(times) - 1, int(round(f * (len(times) - 1))))]
                 ax.plot(column(desired, 'desired_x'), column(desired, 'desired_y'), ':',
                         color='tab:green', lw=1)
@@ -141,6 +165,11 @@ def flocking(tables, directory):
                          'leader red, path dotted)')
             out.append(_save(fig, directory, f'fig{number}_flocking_{trajectory}_{int(n)}.png'))
             number += 1
+    return out
+
+
+def _fig19(paths, directory):
+    """Fig. 19: every robot's trajectory, both laws."""
     sizes = values(paths, 'robots')
     fig, axes = plt.subplots(2, 2 * len(sizes), figsize=(5 * len(sizes) * 2, 9), squeeze=False)
     for row, law in enumerate(('paper', 'feedforward')):
@@ -158,26 +187,26 @@ def flocking(tables, directory):
                 ax.set(aspect='equal', title=f'{trajectory}, N = {int(n)}, {law} law')
                 col += 1
     fig.suptitle('Fig. 19: trajectories of every robot (desired path dotted)')
-    out.append(_save(fig, directory, 'fig19_flocking_trajectories.png'))
+    return _save(fig, directory, 'fig19_flocking_trajectories.png')
 
-    series = tables.get('flocking_series')
-    if series:
-        fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-        n = max(values(series, 'robots'))
-        for col, trajectory in enumerate(('circle', 'lemniscate')):
-            for law, colour in (('paper', 'tab:orange'), ('feedforward', 'tab:blue')):
-                sel = where(series, trajectory=trajectory, robots=n, law=law)
-                t = column(sel, 'time')
-                axes[0, col].semilogy(t, column(sel, 'spacing_error'), color=colour, label=law)
-                axes[1, col].semilogy(t, column(sel, 'tracking_error'), color=colour,
-                                      label=law)
-            axes[0, col].set(title=f'{trajectory}, N = {int(n)}',
-                             ylabel='mean |spacing error| [m]')
-            axes[1, col].set(xlabel='time [s]', ylabel='leader tracking error [m]')
-            axes[0, col].legend()
-        fig.suptitle('Flocking errors over time, mean over seeds: paper law vs feed-forward')
-        out.append(_save(fig, directory, 'flocking_errors.png'))
-    return out
+
+def _flocking_errors(series, directory):
+    """Spacing and tracking errors over time: paper law against feed-forward."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    n = max(values(series, 'robots'))
+    for col, trajectory in enumerate(('circle', 'lemniscate')):
+        for law, colour in (('paper', 'tab:orange'), ('feedforward', 'tab:blue')):
+            sel = where(series, trajectory=trajectory, robots=n, law=law)
+            t = column(sel, 'time')
+            axes[0, col].semilogy(t, column(sel, 'spacing_error'), color=colour, label=law)
+            axes[1, col].semilogy(t, column(sel, 'tracking_error'), color=colour,
+                                  label=law)
+        axes[0, col].set(title=f'{trajectory}, N = {int(n)}',
+                         ylabel='mean |spacing error| [m]')
+        axes[1, col].set(xlabel='time [s]', ylabel='leader tracking error [m]')
+        axes[0, col].legend()
+    fig.suptitle('Flocking errors over time, mean over seeds: paper law vs feed-forward')
+    return _save(fig, directory, 'flocking_errors.png')
 
 
 def rendezvous(tables, directory):
@@ -262,7 +291,7 @@ def robustness(tables, directory):
         return []
     kinds = values(rows, 'kind')
     fig, axes = plt.subplots(1, len(kinds), figsize=(4 * len(kinds), 4), squeeze=False)
-    for ax, kind in zip(axes[0], kinds):
+    for ax, kind in zip(axes[0], kinds, strict=True):
         for behaviour, key, colour in (
                 ('aggregation', 'largest_cluster_fraction', 'tab:blue'),
                 ('aggregation', 'td_removed', 'tab:cyan'),
@@ -294,7 +323,7 @@ def scalability(tables, directory):
     axes[1].set(xlabel='robots N', ylabel='largest cluster / N at the end')
     for ax in axes:
         ax.legend()
-    fig.suptitle('Scalability at the paper\'s density (workspace grows with N)')
+    fig.suptitle("Scalability at the paper's density (workspace grows with N)")
     return [_save(fig, directory, 'scalability.png')]
 
 

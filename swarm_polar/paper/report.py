@@ -75,7 +75,7 @@ def _aggregation_section(tables):
     if not rows:
         return ''
     out = ['## Aggregation (Fig. 9-14)\n',
-           'Per N: mean ± std over seeds of the swarm\'s average distance [m], the % of robots '
+           "Per N: mean ± std over seeds of the swarm's average distance [m], the % of robots "
            'in the main aggregate, ECS (T_close = 1 m), TD [m] and the largest cluster, before '
            'and after the run.\n']
     body = []
@@ -103,7 +103,7 @@ def _flocking_section(tables):
            'second half of the run. The paper law regulates to a moving anchor and lags it by '
            'about speed / k1 = 1.26 m; the feed-forward law (parameter `feedforward`, not in '
            'the paper) aims at anchor + velocity / k1, with the velocity from the '
-           'predecessor\'s broadcast.\n']
+           "predecessor's broadcast.\n"]
     body = []
     for trajectory in values(rows, 'trajectory'):
         for n in values(rows, 'robots', trajectory=trajectory):
@@ -119,7 +119,7 @@ def _flocking_section(tables):
     ff = column(rows, 'timing.spacing_error_settled', law='feedforward')
     if len(paper) and len(ff):
         out.append(f'Feed-forward divides the settled spacing error by '
-                   f'{stats(paper)[0] / stats(ff)[0]:.3g} and the leader\'s tracking error by '
+                   f"{stats(paper)[0] / stats(ff)[0]:.3g} and the leader's tracking error by "
                    f'{stats(column(rows, "timing.tracking_error_settled", law="paper"))[0] / stats(column(rows, "timing.tracking_error_settled", law="feedforward"))[0]:.3g}'  # noqa: E501
                    ' (mean over every path, N and seed).\n')
     names = [f'fig{15 + k}_flocking_{t}_{int(n)}.png' for k, (t, n) in enumerate(
@@ -241,7 +241,7 @@ def _scalability_section(tables):
     if not rows:
         return ''
     out = ['## Scalability: N = 100 ... 10,000\n',
-           'Batch engine, one seed, sensing radius 20 m, at the paper\'s density (100 robots '
+           "Batch engine, one seed, sensing radius 20 m, at the paper's density (100 robots "
            'in 80 x 80 m: the workspace side grows as 80 sqrt(N / 100)). A run stops at its '
            'planned steps or at the wall-time budget, whichever comes first; the metrics are '
            'those at the last step run; the cost is timed from the second step (the first loads '
@@ -270,7 +270,7 @@ def _scalability_section(tables):
                          f'N = {int(n[0])} to N = {int(n[-1])} ({c[0]:.3g} -> {c[-1]:.3g} µs); '
                          f'the most expensive was N = {int(n[peak])} ({c[peak]:.3g} µs)')
     out.append('\n'.join(lines) + '\n')
-    out.append('Reading: a robot\'s work depends on the neighbours within its sensing radius, '
+    out.append("Reading: a robot's work depends on the neighbours within its sensing radius, "
                'not on N, so at constant density nothing in the algorithm bounds N. What grows '
                'is the crowding once a behaviour gathers robots (rendezvous puts everyone in '
                'one 5 m zone: every robot then senses every other, and a step costs O(N^2) in '
@@ -289,7 +289,7 @@ def _ros_section(tables, ros_note):
     out.append('Each run is a lockstep ROS 2 swarm (world node, one node per robot, metrics '
                'node recording to MCAP: `spawn_swarm --with-world --record`); every number '
                'below for the ROS engine is recomputed from the MCAP file alone (ground-truth '
-               'poses of every step), next to the batch engine\'s run of the same seed.\n')
+               "poses of every step), next to the batch engine's run of the same seed.\n")
     body = []
     for r in rows:
         body.append([r['behaviour'], int(r['seed']), r['engine'], int(r['steps']),

@@ -78,50 +78,76 @@ def ros_subset(plan, directory, progress, env=None):
         for seed in plan.ros_seeds:
             progress.stage(f'ROS swarm {behaviour} N = {ROBOTS}, seed {seed} (recording)')
             path = directory / f'{behaviour}_seed{seed}.mcap'
-            record(path, behaviour, seed, plan.ros_iterations, env=env)
-            run = replay.load(str(path))
-            params = run['params']
-            if params != base_params(behaviour, ROBOTS, plan.ros_iterations, seed=seed):
-                msg = f'{path}: recorded parameters differ from the plan'
-                raise SwarmPolarError(msg)
-            engines = {'ros': (run['times'], run['poses']),
-                       'batch': (run['times'], _batch_poses(params, seed))}
-            if engines['batch'][1].shape != run['poses'].shape:
-                msg = (f'{path}: {len(run["poses"])} recorded steps, expected '
-                       f'{plan.ros_iterations + 1}')
-                raise SwarmPolarError(msg)
-            difference = float(np.abs(engines['ros'][1][..., :2]
-                                      - engines['batch'][1][..., :2]).max())
-            per_engine = {}
-            for name, (times, poses) in engines.items():
-                row = {'behaviour': behaviour, 'seed': seed, 'engine': name,
-                       'file': path.name if name == 'ros' else '(batch engine)',
-                       'steps': len(times) - 1, 'max_position_difference': difference}
-                for group, frame in (('initial', poses[0]), ('final', poses[-1])):
-                    m = metrics.aggregation_metrics(frame[:, :2], params.t_close)
-                    row.update({f'{group}.{k}': v for k, v in m.items()})
-                avg = np.array([metrics.average_distances(f[:, :2]).mean() for f in poses])
-                per_engine[name] = {'average_distance': avg}
-                if behaviour == 'rendezvous':
-                    timing, d = _timing(params, seed, times, poses)
-                    row.update({f'timing.{k}': v for k, v in timing.items()})
-                    per_engine[name]['distance_to_point'] = d.mean(axis=-1)
-                runs.append(row)
-            robot_d = None
-            if behaviour == 'rendezvous' and seed == plan.ros_seeds[0]:
-                robot_d = _timing(params, seed, run['times'], run['poses'])[1]
-            for step in range(0, len(run['times']), SERIES_EVERY):
-                row = {'behaviour': behaviour, 'seed': seed, 'time': run['times'][step]}
-                for name, values in per_engine.items():
-                    for key, arr in values.items():
-                        row[f'{name}.{key}'] = arr[step]
-                if robot_d is not None:
-                    row.update({f'robot_{i}': v for i, v in enumerate(robot_d[step])})
-                series.append(row)
-            if seed == plan.ros_seeds[0]:
-                final = run['poses'][-1]
-                labels = metrics.cluster_labels(final[:, :2], params.t_close)
-                positions += [{'behaviour': behaviour, 'seed': seed, 'robot': i, 'x': x,
-                               'y': y, 'theta': th, 'cluster': int(c)}
-                              for i, ((x, y, th), c) in enumerate(zip(final, labels))]
+            run, engines = _recorded(plan, path, behaviour, seed, env)
+            rows, per_engine = _engine_rows(run, engines, path, behaviour, seed)
+            runs += rows
+            first = seed == plan.ros_seeds[0]
+            series += _series_rows(run, per_engine, behaviour, seed,
+                                   with_robots=first and behaviour == 'rendezvous')
+            if first:
+                positions += _final_positions(run, behaviour, seed)
     return {'ros_runs': runs, 'ros_series': series, 'ros_positions': positions}
+
+
+def _recorded(plan, path, behaviour, seed, env):
+    """Record one run and read it back; (run, {engine: (times, poses)})."""
+    record(path, behaviour, seed, plan.ros_iterations, env=env)
+    run = replay.load(str(path))
+    params = run['params']
+    if params != base_params(behaviour, ROBOTS, plan.ros_iterations, seed=seed):
+        msg = f'{path}: recorded parameters differ from the plan'
+        raise SwarmPolarError(msg)
+    engines = {'ros': (run['times'], run['poses']),
+               'batch': (run['times'], _batch_poses(params, seed))}
+    if engines['batch'][1].shape != run['poses'].shape:
+        msg = f'{path}: {len(run["poses"])} recorded steps, expected {plan.ros_iterations + 1}'
+        raise SwarmPolarError(msg)
+    return run, engines
+
+
+def _engine_rows(run, engines, path, behaviour, seed):
+    """One 'ros_runs' row per engine, and each engine's per-step series."""
+    params = run['params']
+    difference = float(np.abs(engines['ros'][1][..., :2] - engines['batch'][1][..., :2]).max())
+    rows, per_engine = [], {}
+    for name, (times, poses) in engines.items():
+        row = {'behaviour': behaviour, 'seed': seed, 'engine': name,
+               'file': path.name if name == 'ros' else '(batch engine)',
+               'steps': len(times) - 1, 'max_position_difference': difference}
+        for group, frame in (('initial', poses[0]), ('final', poses[-1])):
+            m = metrics.aggregation_metrics(frame[:, :2], params.t_close)
+            row.update({f'{group}.{k}': v for k, v in m.items()})
+        avg = np.array([metrics.average_distances(f[:, :2]).mean() for f in poses])
+        per_engine[name] = {'average_distance': avg}
+        if behaviour == 'rendezvous':
+            timing, d = _timing(params, seed, times, poses)
+            row.update({f'timing.{k}': v for k, v in timing.items()})
+            per_engine[name]['distance_to_point'] = d.mean(axis=-1)
+        rows.append(row)
+    return rows, per_engine
+
+
+def _series_rows(run, per_engine, behaviour, seed, with_robots):
+    """Every SERIES_EVERY-th step of both engines (and each robot's distance to the point)."""
+    robot_d = None
+    if with_robots:
+        robot_d = _timing(run['params'], seed, run['times'], run['poses'])[1]
+    rows = []
+    for step in range(0, len(run['times']), SERIES_EVERY):
+        row = {'behaviour': behaviour, 'seed': seed, 'time': run['times'][step]}
+        for name, values in per_engine.items():
+            for key, arr in values.items():
+                row[f'{name}.{key}'] = arr[step]
+        if robot_d is not None:
+            row.update({f'robot_{i}': v for i, v in enumerate(robot_d[step])})
+        rows.append(row)
+    return rows
+
+
+def _final_positions(run, behaviour, seed):
+    """The recorded run's final postures with their cluster labels."""
+    final = run['poses'][-1]
+    labels = metrics.cluster_labels(final[:, :2], run['params'].t_close)
+    return [{'behaviour': behaviour, 'seed': seed, 'robot': i, 'x': x, 'y': y, 'theta': th,
+             'cluster': int(c)}
+            for i, ((x, y, th), c) in enumerate(zip(final, labels, strict=True))]

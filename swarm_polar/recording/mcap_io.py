@@ -70,11 +70,11 @@ def check_output(path, force=False):
 
 
 class RunWriter:
-    """Write one run into an MCAP file."""
+    """Write one run into an MCAP file (a context manager: leaving it closes the file)."""
 
     def __init__(self, path, force=False, flush_every=0.5, chunk_size=256 * 1024):
         self.path = check_output(path, force)
-        self.stream = open(self.path, 'wb')
+        self.stream = open(self.path, 'wb')   # noqa: SIM115 - held until close()
         self.writer = Writer(self.stream, chunk_size=chunk_size,
                              compression=CompressionType.ZSTD)
         self.writer.start(profile='ros2', library=f'swarm_polar {__version__}')
@@ -139,6 +139,12 @@ class RunWriter:
             self.closed = True
             self.writer.finish()
             self.stream.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
 
 
 def table_message(values, columns, rows_label=graph.ROBOT_ROWS):

@@ -246,4 +246,5 @@ def inspect(path):
     return {'path': path, 'topics': counts, 'duration': (last - first) * 1e-9 if counts else 0,
             'metadata': reader.metadata(), 'truncated': reader.truncated,
             'error': reader.error,
-            'final_metrics': dict(zip(columns, final_metrics.tolist())) if columns else {}}
+            'final_metrics': (dict(zip(columns, final_metrics.tolist(), strict=True))
+                              if columns else {})}

@@ -69,8 +69,7 @@ def write_batch_run(path, params, times_poses_commands, failed_at, force=False):
     :param failed_at: (N,) step each robot failed at, -1 for never
     """
     steps, poses, commands = times_poses_commands
-    writer = mcap_io.RunWriter(path, force=force)
-    try:
+    with mcap_io.RunWriter(path, force=force) as writer:
         rec = StepRecorder(writer, params, 'batch')
         alive = np.ones(params.robots, dtype=bool)
         for k, step in enumerate(steps):
@@ -91,6 +90,4 @@ def write_batch_run(path, params, times_poses_commands, failed_at, force=False):
             'event': 'finished', 'ok': True, 'step': int(steps[-1]),
             'failed': [int(i) for i in np.flatnonzero(failed_at >= 0)],
             'final_postures': poses[-1].tolist()})}, stamp_ns(steps[-1], params.t_s))
-    finally:
-        writer.close()
     return writer.counts

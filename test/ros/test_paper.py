@@ -122,13 +122,13 @@ def test_aggregation_and_rendezvous_tables_equal_the_data(paper):
             ('initial.td', 1), ('final.td', 1), ('final.largest_cluster', 1)]
     assert [r[0] for r in rows] == sorted({r['robots'] for r in agg}, key=float)
     for row in rows:
-        for text_cell, (key, scale) in zip(row[1:], keys):
+        for text_cell, (key, scale) in zip(row[1:], keys, strict=True):
             assert_cell(text_cell, pick(agg, key, robots=row[0]), scale)
     rdv = data(out, 'rendezvous')
     _, rows = table(text, SECTIONS[4])
     for row in rows:
         for text_cell, key in zip(row[1:], ('rendezvous_time', 'first_arrival', 'last_arrival',
-                                            'arrival_spread', 'arrived_fraction')):
+                                            'arrival_spread', 'arrived_fraction'), strict=True):
             assert_cell(text_cell, pick(rdv, 'timing.' + key, robots=row[0]))
     # The arrival times per robot agree with the per-run summary.
     arrivals = data(out, 'rendezvous_arrivals')
@@ -150,8 +150,9 @@ def test_comparison_flocking_and_studies_equal_the_data(paper):
     assert len(rows) == 8
     for row in rows:
         m = {'trajectory': row[0], 'robots': row[1], 'law': row[2]}
-        for text_cell, key in zip(row[3:], ('spacing_error_settled', 'spacing_error_max_settled',
-                                            'tracking_error_settled', 'spacing_error_final')):
+        keys = ('spacing_error_settled', 'spacing_error_max_settled', 'tracking_error_settled',
+                'spacing_error_final')
+        for text_cell, key in zip(row[3:], keys, strict=True):
             assert_cell(text_cell, pick(flock, 'timing.' + key, **m))
         if row[2] == 'feedforward':     # the feed-forward leader does not lag its path point
             paper_law = pick(flock, 'timing.tracking_error_settled', **dict(m, law='paper'))
@@ -176,7 +177,7 @@ def test_comparison_flocking_and_studies_equal_the_data(paper):
     assert failed and all(int(r['survivors']) < int(r['robots']) for r in failed)
     scale = data(out, 'scalability')
     _, rows = table(text, SECTIONS[7])
-    for row, r in zip(rows, scale):
+    for row, r in zip(rows, scale, strict=True):
         assert (row[0], row[1]) == (r['behaviour'], r['robots'])
         assert float(row[5]) == pytest.approx(float(r['us_per_robot_step']), rel=5e-3)
 

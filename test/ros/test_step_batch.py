@@ -55,11 +55,11 @@ def test_a_batch_gives_each_robot_what_it_computes_alone(behaviour):
     batch = StepBatch()
     for robot in robots:
         batch.join(robot)
-    for robot, (rab, compass) in zip(robots[:-1], data[:-1]):
+    for robot, (rab, compass) in zip(robots[:-1], data[:-1], strict=True):
         batch.add(robot, rab, compass)
     assert all(not r.replies for r in robots)      # waits for the last robot
     batch.add(robots[-1], *data[-1])
-    for robot, expected in zip(robots, alone):
+    for robot, expected in zip(robots, alone, strict=True):
         v, omega, payload = robot.replies[0]
         assert (v, omega) == expected[:2]
         assert np.array_equal(payload, expected[2])

@@ -6,6 +6,7 @@ only when asked, no lost datagrams, quick discovery of a late participant, promp
 acknowledgements on the swarm topics.
 """
 
+import pathlib
 import subprocess
 import sys
 import time
@@ -14,7 +15,7 @@ from ros_helpers import reap, ROOT, spawn
 from swarm_polar.spawner.dds import localhost_profile, PROFILES_ENV, use_localhost_profile
 
 # Publishes a few messages once matched, reports whether it maps a Fast DDS shared-memory segment.
-TALKER = r'''
+TALKER = r"""
 import time, rclpy
 from std_msgs.msg import String
 rclpy.init()
@@ -29,9 +30,9 @@ for _ in range(20):
     time.sleep(0.05)
 shm = any('/dev/shm/fastrtps_' in line for line in open('/proc/self/maps'))
 print('matched' if matched else 'unmatched', 'shm' if shm else 'no-shm')
-'''
+"""
 
-LISTENER = r'''
+LISTENER = r"""
 import time, rclpy
 from std_msgs.msg import String
 rclpy.init()
@@ -42,7 +43,7 @@ end = time.monotonic() + 30
 while not got and time.monotonic() < end:
     rclpy.spin_once(node, timeout_sec=0.1)
 print('heard' if got else 'silence')
-'''
+"""
 
 
 def _profiled(ros_env, tmp_path, name, shared_memory, announce=True):
@@ -63,7 +64,7 @@ def test_only_a_localhost_range_without_user_transports_is_changed(tmp_path):
     env = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}
     assert use_localhost_profile(env, profile, False, True)
     assert env == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT', PROFILES_ENV: profile}
-    assert open(profile).read() == localhost_profile(False, True)
+    assert pathlib.Path(profile).read_text() == localhost_profile(False, True)
     assert 'SHM' in localhost_profile(True, False) and 'SHM' not in localhost_profile(False, True)
 
 
@@ -88,7 +89,7 @@ def test_profile_participants_use_shared_memory_as_told_and_meet_localhost(tmp_p
 
 # Publishes one event on /swarm/events to a reader in another process once matched and
 # reports how long the reader took to acknowledge it.
-WRITER = r'''
+WRITER = r"""
 import time, rclpy
 from std_msgs.msg import String
 from rclpy.duration import Duration
@@ -104,9 +105,9 @@ pub.publish(String(data='finished'))
 sent = time.monotonic()
 acked = pub.wait_for_all_acked(Duration(seconds=10))
 print(time.monotonic() - sent if acked else 'never')
-'''
+"""
 
-EVENT_READER = r'''
+EVENT_READER = r"""
 import time, rclpy
 from std_msgs.msg import String
 from swarm_polar.nodes.qos import EVENTS as EVENTS_QOS
@@ -118,7 +119,7 @@ end = time.monotonic() + 40
 while not got and time.monotonic() < end:
     rclpy.spin_once(node, timeout_sec=0.05)
 time.sleep(1.0)
-'''
+"""
 
 
 def test_swarm_topics_are_acknowledged_promptly(tmp_path, ros_env):

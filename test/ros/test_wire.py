@@ -141,13 +141,14 @@ def test_batched_encoders_give_each_item_the_bytes_of_the_single_encoders():
     rows = g.normal(size=(40, 4))
     bounds = [0, 0, 1, 9, 9, 23, 40]                 # empty tables too
     assert table.encode_split(rows, bounds) == [
-        table.encode(rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:])]
+        table.encode(rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
     compass = wire.CompassEncoder()
     theta = np.concatenate([g.uniform(-7, 7, 30), [0.0, np.pi, -np.pi]])
     assert compass.encode_headings(theta, (41, 5)) == [compass.encode(t, (41, 5)) for t in theta]
     twist = wire.TwistEncoder()
     v, omega = g.normal(size=12), g.normal(size=(12, 2))[:, 1]   # a strided column too
-    assert twist.encode_many(v, omega) == [twist.encode(a, b) for a, b in zip(v, omega)]
+    assert twist.encode_many(v, omega) == [twist.encode(a, b)
+                                           for a, b in zip(v, omega, strict=True)]
     assert twist.encode_many(np.zeros(0), np.zeros(0)) == []
     payload = wire.vector_encoder()
     values = g.normal(size=(5, 2))

@@ -134,16 +134,8 @@ def decide(obs, memory, params) -> Decision:
     zeros = np.zeros(np.shape(rank))
     ref_v = ref_omega = zeros
     if params.feedforward:
-        vx, vy = trajectories.velocity(kind, obs.time, a, w)
-        v_p, omega_p = pred_payload[..., V], pred_payload[..., OMEGA]
-        ref_v = np.where(leader, np.hypot(vx, vy), np.where(has_pred, v_p, 0.0))
-        ref_omega = np.where(leader, trajectories.turn_rate(kind, obs.time, a, w),
-                             np.where(has_pred, omega_p, 0.0))
-        fux = v_p * np.cos(rel) + params.spacing * omega_p * np.sin(rel)
-        fuy = v_p * np.sin(rel) - params.spacing * omega_p * np.cos(rel)
-        lux, luy = c * vx + s * vy, -s * vx + c * vy
-        ux = np.where(leader, lux, np.where(has_pred, fux, 0.0))
-        uy = np.where(leader, luy, np.where(has_pred, fuy, 0.0))
+        (ux, uy), ref_v, ref_omega = _feedforward(obs, params, leader, has_pred, pred_payload,
+                                                  rel, (c, s))
         lead_x, follow_x = lead_x + ux / params.k1, follow_x + ux / params.k1
         lead_y, follow_y = lead_y + uy / params.k1, follow_y + uy / params.k1
     return Decision(
@@ -154,6 +146,26 @@ def decide(obs, memory, params) -> Decision:
         hold=~ranked | (~leader & ~has_pred) | (leader & ~obs.landmark_valid[..., 0]),
         payload=np.stack([rank, heading + zeros, ref_v, ref_omega], axis=-1),
         memory=rank[..., None])
+
+
+def _feedforward(obs, params, leader, has_pred, pred_payload, rel, cos_sin):
+    """
+    The anchor velocity u (robot frame) of the feed-forward law, and the reference (v_ref,
+    omega_ref) each robot passes down the chain (module docstring).
+    """
+    kind, a, w = params.trajectory, params.trajectory_radius, params.trajectory_omega
+    c, s = cos_sin
+    vx, vy = trajectories.velocity(kind, obs.time, a, w)
+    v_p, omega_p = pred_payload[..., V], pred_payload[..., OMEGA]
+    ref_v = np.where(leader, np.hypot(vx, vy), np.where(has_pred, v_p, 0.0))
+    ref_omega = np.where(leader, trajectories.turn_rate(kind, obs.time, a, w),
+                         np.where(has_pred, omega_p, 0.0))
+    fux = v_p * np.cos(rel) + params.spacing * omega_p * np.sin(rel)
+    fuy = v_p * np.sin(rel) - params.spacing * omega_p * np.cos(rel)
+    lux, luy = c * vx + s * vy, -s * vx + c * vy
+    ux = np.where(leader, lux, np.where(has_pred, fux, 0.0))
+    uy = np.where(leader, luy, np.where(has_pred, fuy, 0.0))
+    return (ux, uy), ref_v, ref_omega
 
 
 def step_metrics(params, landmarks, time, positions, alive, first) -> list:
