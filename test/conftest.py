@@ -1,15 +1,35 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Shared fixtures."""
+"""
+Shared paths and fixtures of the whole suite.
 
+The tests mirror the package (core/, sim/, nodes/, recording/, paper/; the entry points and
+the repository's own checks at the top). Shared helpers live in helpers.py beside this file.
+"""
+
+import os
 import pathlib
+import sys
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+TESTS = pathlib.Path(__file__).resolve().parent
+ROOT = TESTS.parent            # the repository
+CONFIG = ROOT / 'config'       # the shipped params files
+sys.path.insert(0, str(TESTS))   # `import helpers` from every test folder
 
 
 @pytest.fixture
 def root():
     """The repository root."""
     return ROOT
+
+
+@pytest.fixture
+def ros_env(monkeypatch):
+    """Environment with a private ROS_DOMAIN_ID and localhost-only discovery."""
+    from helpers import new_domain
+    domain = new_domain()
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    return dict(os.environ)

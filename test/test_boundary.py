@@ -2,11 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Layering: core/, sim/ and paper/ never import ROS; only nodes/ touches message packages."""
 
-import pathlib
 import subprocess
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+from conftest import ROOT
 ROS_MODULES = ('rclpy', 'std_msgs', 'geometry_msgs', 'sensor_msgs', 'rosgraph_msgs',
                'builtin_interfaces')
 

@@ -3,12 +3,11 @@
 """Lint: ruff with the project's ruff.toml, short functions, a copyright header everywhere."""
 
 import ast
-import pathlib
 import shutil
 import subprocess
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+from conftest import ROOT
 
 SOURCES = ['swarm_polar', 'test', 'scripts', 'benchmarks', 'docs', 'setup.py']
 MAX_FUNCTION_LINES = 50

@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
+from conftest import ROOT
 INSTALL = ROOT / 'install' / 'swarm_polar'
 EXECUTABLES = ['swarm-polar', 'world', 'robot', 'spawn_swarm']
 

@@ -31,6 +31,7 @@ class LiveView:
         self.params = params
         self.rec = rr.RecordingStream('swarm_polar')
         self.url = None
+        self.to_file = target not in ('spawn', 'web')
         layout = replay.blueprint(params.behaviour)
         if target == 'spawn':
             self.rec.spawn(default_blueprint=layout)
@@ -89,3 +90,5 @@ class LiveView:
         """Log what is pending and flush the stream."""
         self.flush()
         self.rec.flush()
+        if self.to_file:
+            self.rec.disconnect()   # finishes the file (its footer)

@@ -9,7 +9,7 @@ import time
 import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
-from ros_helpers import reap, ROOT
+from helpers import reap, ROOT
 
 from swarm_polar.core import behaviours
 from swarm_polar.graph import robot_topics

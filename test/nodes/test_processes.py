@@ -12,45 +12,13 @@ import time
 import numpy as np
 import psutil
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from ros_helpers import batch, new_domain, reap, ROOT, spawn
+from helpers import batch, ClockProbe, new_domain, reap, ROOT, spawn
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
 
 SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
-
-
-class ClockProbe:
-    """Follow /clock of the current domain from the test process."""
-
-    def __init__(self):
-        self.ctx = Context()
-        rclpy.init(context=self.ctx)
-        self.node = Node('clock_probe', context=self.ctx)
-        self.t = 0.0
-        self.node.create_subscription(Clock, '/clock', self.on_clock, 10)
-        self.executor = SingleThreadedExecutor(context=self.ctx)
-        self.executor.add_node(self.node)
-
-    def on_clock(self, msg):
-        self.t = msg.clock.sec + msg.clock.nanosec * 1e-9
-
-    def wait_for(self, t, timeout=60.0):
-        end = time.monotonic() + timeout
-        while time.monotonic() < end and self.t < t:
-            self.executor.spin_once(timeout_sec=0.1)
-        return self.t >= t
-
-    def close(self):
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.ctx)
 
 
 def _descendants(proc):

@@ -11,7 +11,7 @@ import subprocess
 import sys
 import time
 
-from ros_helpers import reap, ROOT, spawn
+from helpers import reap, ROOT, spawn
 from swarm_polar.spawner.dds import localhost_profile, PROFILES_ENV, use_localhost_profile
 
 # Publishes a few messages once matched, reports whether it maps a Fast DDS shared-memory segment.

@@ -1,6 +1,6 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Helpers for tests that run ROS 2: private domains, running the spawner and the batch CLI."""
+"""Helpers shared by the tests: private ROS domains, running the spawner and the batch CLI."""
 
 import itertools
 import json
@@ -8,8 +8,10 @@ import os
 import pathlib
 import subprocess
 import sys
+import time
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from conftest import ROOT
+
 _DOMAINS = itertools.count()
 
 
@@ -51,3 +53,36 @@ def batch(config, *args, json_path):
            '--json', str(json_path)]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     return json.loads(pathlib.Path(json_path).read_text())
+
+
+class ClockProbe:
+    """Follow /clock of the current domain from the test process."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from rosgraph_msgs.msg import Clock
+        self.ctx = Context()
+        rclpy.init(context=self.ctx)
+        self.node = Node('clock_probe', context=self.ctx)
+        self.t = 0.0
+        self.node.create_subscription(Clock, '/clock', self.on_clock, 10)
+        self.executor = SingleThreadedExecutor(context=self.ctx)
+        self.executor.add_node(self.node)
+
+    def on_clock(self, msg):
+        self.t = msg.clock.sec + msg.clock.nanosec * 1e-9
+
+    def wait_for(self, t, timeout=60.0):
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and self.t < t:
+            self.executor.spin_once(timeout_sec=0.1)
+        return self.t >= t
+
+    def close(self):
+        import rclpy
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.ctx)

@@ -14,10 +14,10 @@ import psutil
 import pytest
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
-from ros_helpers import reap, ROOT, spawn
-from test_processes import ClockProbe
+from helpers import reap, ROOT, spawn
+from helpers import ClockProbe
 
-from swarm_polar.core import metrics
+from swarm_polar.core import run_metrics
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.core.timebase import step_stamp
 from swarm_polar.recording import mcap_io, replay
@@ -31,7 +31,7 @@ SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 @pytest.fixture(scope='module')
 def recorded(tmp_path_factory):
     """One recorded ROS run (rendezvous, N = 8) with robot_0's topics added."""
-    from ros_helpers import new_domain
+    from helpers import new_domain
     import os
     tmp = tmp_path_factory.mktemp('rec')
     env = dict(os.environ, ROS_DOMAIN_ID=str(new_domain()),
@@ -39,7 +39,8 @@ def recorded(tmp_path_factory):
     path = tmp / 'run.mcap'
     r, doc = spawn(env, '--params-file', str(ROOT / 'config' / 'rendezvous.yaml'),
                    '--with-world', '--robots', '8', '--iterations', str(STEPS), '--quiet',
-                   '--record', str(path), '--topics', '/robot_0/*', json_path=tmp / 'run.json')
+                   '--record', str(path), '--topics', '/robot_0/*', '--view',
+                   str(tmp / 'live.rrd'), json_path=tmp / 'run.json')
     assert r.returncode == 0, r.stderr[-3000:]
     return path, doc, tmp
 
@@ -96,14 +97,26 @@ def test_recorded_metrics_equal_metrics_recomputed_from_recorded_poses(recorded)
     for topic, _, msg in reader.messages(topics=['/swarm/poses', '/swarm/metrics']):
         data = np.asarray(msg.data)
         (poses if topic == '/swarm/poses' else rows).append(data)
-    landmark = scenarios.landmarks(params, params.seed)[0]
+    landmarks = scenarios.landmarks(params, params.seed)
+    first = poses[0].reshape(-1, 3)[:, :2]
     for k in (0, 1, STEPS // 2, STEPS):
         p = poses[k].reshape(-1, 3)
-        expected = metrics.step_metrics(params, rows[k][0], p[:, :2], np.ones(8, bool),
-                                        landmark)
+        expected = run_metrics.step_metrics(params, landmarks, rows[k][0], p[:, :2],
+                                            np.ones(8, bool), first)
         np.testing.assert_allclose(rows[k], expected, rtol=1e-12)
-    assert rows[-1][metrics.step_columns('rendezvous').index('mean_distance_to_point')] < \
-        rows[0][metrics.step_columns('rendezvous').index('mean_distance_to_point')]
+    column = run_metrics.step_columns('rendezvous').index('mean_distance_to_point')
+    assert rows[-1][column] < rows[0][column]
+
+
+def test_the_live_view_streamed_the_run_while_it_ran(recorded):
+    import rerun.chunk as rrc
+    _, _, tmp = recorded
+    entities = collections.Counter()
+    for chunk in rrc.RrdReader(str(tmp / 'live.rrd')).store().stream().to_chunks():
+        entities[chunk.entity_path] += chunk.num_rows
+    assert 2 <= entities['/world/robots'] <= STEPS + 1        # the first and the last at least
+    assert entities['/metrics/distance/mean_distance_to_point'] == entities['/world/robots']
+    assert entities['/world/zone'] == 1 and entities['/world/workspace'] == 1
 
 
 def test_replay_to_rrd_and_read_it_back(recorded):
@@ -118,7 +131,9 @@ def test_replay_to_rrd_and_read_it_back(recorded):
     for chunk in chunks:
         by_entity[chunk.entity_path].append(chunk)
     for entity in ('/world/robots', '/world/headings', '/world/trails', '/world/zone',
-                   '/metrics/average_distance', '/parameters'):
+                   '/world/workspace', '/metrics/distance/average_distance',
+                   '/metrics/fraction/in_zone_fraction', '/metrics/total_distance/td',
+                   '/parameters'):
         assert entity in by_entity, sorted(by_entity)
     rows = sum(c.num_rows for c in by_entity['/world/robots'])
     assert rows == STEPS + 1

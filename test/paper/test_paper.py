@@ -15,7 +15,7 @@ from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
 
-from ros_helpers import new_domain
+from helpers import new_domain
 
 SECTIONS = ['## Set-up', '## Comparison with the numbers the paper reports',
             '## Aggregation (Fig. 9-14)',

@@ -9,7 +9,7 @@ from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
 from swarm_polar.spawner.dds import MANY_PROCESSES
 
-from ros_helpers import batch, ROOT, spawn
+from helpers import batch, ROOT, spawn
 
 CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 1),
          ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
