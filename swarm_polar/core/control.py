@@ -1,7 +1,7 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-Polar posture regulation (paper eq. 2-5, corrected as in ERRATA.md).
+Polar posture regulation (paper eq. 2-5, corrected as in docs/ERRATA.md).
 
 Law of Aicardi et al. (1995), in the form of Siciliano et al., "Robotics: Modelling, Planning
 and Control", sec. 11.6. With the goal at the origin of a goal frame rotated by theta_d:

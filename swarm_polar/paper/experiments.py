@@ -24,7 +24,7 @@ from swarm_polar.sim import scenarios
 from swarm_polar.sim.batch import run_batch, trackers_for
 from swarm_polar.sim.engine import BatchEngine
 
-# What the paper reports (ERRATA.md, "What the paper reports").
+# What the paper reports (its section "Numerical results", Fig. 13 and 20-23).
 PAPER = {
     'aggregation_main_aggregate_robots_n10': 7.0,
     'ecs_initial': 1.0,

@@ -337,7 +337,7 @@ def _differences(tables):
     lines.append('- The paper shows single runs and gives no gains, sensing radius or d_lim; '
                  'ours are chosen by experiment (docs/PARAMETERS.md) and every number here is '
                  'over seeds.')
-    lines.append('- The printed equations are corrected as in ERRATA.md (stable sign of the '
+    lines.append('- The printed equations are corrected as in docs/ERRATA.md (stable sign of the '
                  'posture law, eq. 8 for the follower goal, wrapped switching angle).')
     lines.append('- Rendezvous: with the wheel limit (1.025 m/s) the farthest robot sets the '
                  'rendezvous time, and the gain K of eq. 10 (between 0 and 2) cannot slow the '

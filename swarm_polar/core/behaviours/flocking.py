@@ -15,7 +15,7 @@ start beacon, its compass and the sim time: goal = beacon + R(-theta) (f(t) - f(
 orientation the path's direction of travel.
 
 Rank i > 1 follows the neighbour that broadcasts rank i - 1 (its predecessor): its goal is the
-anchor point at distance l behind the predecessor (eq. 8, as corrected in ERRATA.md),
+anchor point at distance l behind the predecessor (eq. 8, as corrected in docs/ERRATA.md),
 x_d = x_(i-1) - l cos(theta_(i-1)), y_d = y_(i-1) - l sin(theta_(i-1)), with goal orientation
 theta_(i-1). Payloads arrive one step late (they are what neighbours broadcast last step), so a
 follower uses its predecessor's previous heading. A follower that does not see its predecessor
