@@ -59,6 +59,29 @@ def test_functions_are_short():
     assert not long
 
 
+def _public_functions(path):
+    """Module-level public functions and the public methods of public classes."""
+    tree = ast.parse(path.read_text())
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and not node.name.startswith('_'):
+            yield node
+        if isinstance(node, ast.ClassDef) and not node.name.startswith('_'):
+            yield from (m for m in node.body if isinstance(m, ast.FunctionDef)
+                        and not m.name.startswith('_'))
+
+
+def test_public_functions_a_user_imports_have_type_hints():
+    missing = []
+    for path in _python_files(['swarm_polar/core', 'swarm_polar/sim', 'swarm_polar/recording']):
+        if path.name == '_jit.py':     # numba's compiled loops, called through kernels.py
+            continue
+        for f in _public_functions(path):
+            args = [a for a in f.args.args + f.args.kwonlyargs if a.arg not in ('self', 'cls')]
+            if f.returns is None or any(a.annotation is None for a in args):
+                missing.append(f'{path.relative_to(ROOT)}:{f.lineno} {f.name}')
+    assert not missing
+
+
 def test_copyright_headers():
     missing = [str(p.relative_to(ROOT)) for p in _python_files()
                if 'Copyright' not in ''.join(p.read_text().splitlines(True)[:3])]

@@ -25,17 +25,19 @@ batch engine.
 """
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core.angles import wrap
 
 
-def sin_cos_over(gamma):
+def sin_cos_over(gamma: ArrayLike) -> np.ndarray:
     """Return sin(gamma) cos(gamma) / gamma, equal to 1 at gamma = 0 (no division by zero)."""
     gamma = np.asarray(gamma, dtype=float)
     return np.cos(gamma) * np.sinc(gamma / np.pi)
 
 
-def polar_coordinates(x, y, theta, theta_d=0.0):
+def polar_coordinates(x: ArrayLike, y: ArrayLike, theta: ArrayLike,
+                      theta_d: ArrayLike = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     Polar coordinates (eq. 2) of a robot at (x, y, theta) relative to a goal at the origin.
 
@@ -51,12 +53,14 @@ def polar_coordinates(x, y, theta, theta_d=0.0):
     return rho, gamma, delta
 
 
-def lyapunov(rho, gamma, delta, k3):
+def lyapunov(rho: ArrayLike, gamma: ArrayLike, delta: ArrayLike, k3: float) -> np.ndarray:
     """Lyapunov function V = rho^2/2 + (gamma^2 + k3 delta^2)/2 of the closed loop."""
     return 0.5 * rho ** 2 + 0.5 * (gamma ** 2 + k3 * delta ** 2)
 
 
-def posture_law(rho, gamma, theta, theta_d, k1, k2, k3, eps, gain=1.0):
+def posture_law(rho: ArrayLike, gamma: ArrayLike, theta: ArrayLike, theta_d: ArrayLike, k1: float,
+                k2: float, k3: float, eps: float,
+                gain: ArrayLike = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """
     Velocity command of the switched posture law (eq. 4-5, with the gain of eq. 11).
 

@@ -16,15 +16,16 @@ written `[41, 37]` in YAML and `41,37` on a command line.
 import dataclasses
 import math
 from typing import Any
+from collections.abc import Iterator
 
 from swarm_polar.core.errors import ParameterError
 
 Point = tuple   # an optional (x, y): () when unset
 
 
-def spec(default: Any, doc: str, unit: str = '', lo: float | None = None,
-         hi: float | None = None, lo_open: bool = False, hi_open: bool = False,
-         choices: tuple | None = None, allowed: str = '') -> Any:
+def spec(default: Any, doc: str, unit: str  =  '', lo: float | None  =  None,
+         hi: float | None  =  None, lo_open: bool  =  False, hi_open: bool  =  False,
+         choices: tuple | None  =  None, allowed: str  =  '') -> Any:
     """
     A dataclass field with its documentation, unit and allowed range in its metadata.
 
@@ -152,12 +153,13 @@ class Validated:
         return [f.name for f in dataclasses.fields(cls)]
 
     @classmethod
-    def describe(cls):
+    def describe(cls) -> Iterator[tuple]:
         """Yield (name, default, unit, allowed range, doc) for documentation and --help."""
         yield from describe(cls)
 
     @classmethod
-    def from_mapping(cls, values: dict[str, Any], *, ignore_unknown: bool = False):
+    def from_mapping(cls, values: dict[str, Any], *,
+                     ignore_unknown: bool  =  False) -> 'Validated':
         """Build from a mapping; unknown names are refused unless ignore_unknown."""
         known = set(cls.names())
         unknown = sorted(set(values) - known)
@@ -167,7 +169,7 @@ class Validated:
             raise ParameterError(msg)
         return cls(**{k: v for k, v in values.items() if k in known})
 
-    def replace(self, **changes):
+    def replace(self, **changes) -> 'Validated':
         """Return a copy with some parameters changed (validated)."""
         unknown = sorted(set(changes) - set(self.names()))
         if unknown:
@@ -180,7 +182,7 @@ class Validated:
         return dataclasses.asdict(self)
 
 
-def describe(cls):
+def describe(cls) -> Iterator[tuple]:
     """Yield (name, default, unit, allowed range, doc) of every field of a dataclass of specs."""
     for f in dataclasses.fields(cls):
         yield f.name, f.default, f.metadata['unit'], range_text(f.metadata), f.metadata['doc']

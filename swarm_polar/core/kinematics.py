@@ -7,26 +7,30 @@ Poses are arrays (..., 3) of (x [m], y [m], theta [rad]) in the world frame.
 """
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core.angles import wrap
 
 X, Y, THETA = 0, 1, 2
 
 
-def wheel_speeds(v, omega, wheel_radius, wheel_base):
+def wheel_speeds(v: ArrayLike, omega: ArrayLike, wheel_radius: float,
+                 wheel_base: float) -> tuple[np.ndarray, np.ndarray]:
     """Wheel angular speeds (omega_l, omega_r) [rad/s] for body velocity (v, omega) (eq. 6)."""
     half = 0.5 * wheel_base * omega
     return (v - half) / wheel_radius, (v + half) / wheel_radius
 
 
-def body_velocity(omega_l, omega_r, wheel_radius, wheel_base):
+def body_velocity(omega_l: ArrayLike, omega_r: ArrayLike, wheel_radius: float,
+                  wheel_base: float) -> tuple[np.ndarray, np.ndarray]:
     """Body velocity (v [m/s], omega [rad/s]) from wheel speeds (inverse of eq. 6)."""
     v = 0.5 * wheel_radius * (omega_l + omega_r)
     omega = wheel_radius * (omega_r - omega_l) / wheel_base
     return v, omega
 
 
-def saturate(v, omega, wheel_radius, wheel_base, wheel_max):
+def saturate(v: ArrayLike, omega: ArrayLike, wheel_radius: float, wheel_base: float,
+             wheel_max: float) -> tuple[np.ndarray, np.ndarray]:
     """
     Limit both wheel speeds to |omega_wheel| <= wheel_max [rad/s].
 
@@ -39,7 +43,7 @@ def saturate(v, omega, wheel_radius, wheel_base, wheel_max):
     return v * scale, omega * scale
 
 
-def integrate(pose, v, omega, dt):
+def integrate(pose: np.ndarray, v: ArrayLike, omega: ArrayLike, dt: float) -> np.ndarray:
     """
     Integrate eq. 1 exactly over dt [s] for constant (v, omega) (zero-order hold).
 

@@ -21,11 +21,12 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
+from numpy.typing import ArrayLike
 
 _BLOCK = 2048
 
 
-def distance_sums(positions):
+def distance_sums(positions: ArrayLike) -> np.ndarray:
     """Sum over j of dist(i, j) for each robot i, shape (N,), in memory blocks of rows."""
     positions = np.asarray(positions, dtype=float)
     sums = np.empty(len(positions))
@@ -35,7 +36,7 @@ def distance_sums(positions):
     return sums
 
 
-def average_distances(positions):
+def average_distances(positions: ArrayLike) -> np.ndarray:
     """Mean distance [m] of each robot to the other robots, shape (N,); 0 for one robot."""
     n = len(positions)
     if n < 2:
@@ -43,18 +44,18 @@ def average_distances(positions):
     return distance_sums(positions) / (n - 1)
 
 
-def total_distance(positions):
+def total_distance(positions: ArrayLike) -> float:
     """TD = - sum_{i<j} dist(R_i, R_j) [m] (eq. 14)."""
     return -0.5 * float(distance_sums(positions).sum())
 
 
-def main_aggregate(avg_distances):
+def main_aggregate(avg_distances: ArrayLike) -> np.ndarray:
     """Mask of robots whose average distance is <= the mean of all average distances."""
     avg_distances = np.asarray(avg_distances, dtype=float)
     return avg_distances <= avg_distances.mean()
 
 
-def cluster_labels(positions, t_close):
+def cluster_labels(positions: ArrayLike, t_close: float) -> np.ndarray:
     """Cluster label of each robot: connected components of dist < t_close (eq. 12)."""
     positions = np.asarray(positions, dtype=float)
     n = len(positions)
@@ -64,19 +65,19 @@ def cluster_labels(positions, t_close):
     return connected_components(graph, directed=False)[1]
 
 
-def cluster_sizes(positions, t_close):
+def cluster_sizes(positions: ArrayLike, t_close: float) -> np.ndarray:
     """Sizes of all clusters, largest first."""
     sizes = np.bincount(cluster_labels(positions, t_close))
     return np.sort(sizes)[::-1]
 
 
-def expected_cluster_size(positions, t_close):
+def expected_cluster_size(positions: ArrayLike, t_close: float) -> float:
     """ECS = (1/n) sum_c |c|^2 (eq. 13, see the module docstring)."""
     sizes = cluster_sizes(positions, t_close)
     return float((sizes.astype(float) ** 2).sum() / sizes.sum())
 
 
-def aggregation_metrics(positions, t_close):
+def aggregation_metrics(positions: ArrayLike, t_close: float) -> dict:
     """Dict of the aggregation metrics of one swarm."""
     avg = average_distances(positions)
     sizes = cluster_sizes(positions, t_close)
@@ -91,7 +92,7 @@ def aggregation_metrics(positions, t_close):
     }
 
 
-def arrival_summary(arrival_time, rendezvous_time):
+def arrival_summary(arrival_time: ArrayLike, rendezvous_time: float) -> dict:
     """
     Rendezvous timing of one swarm.
 
@@ -110,12 +111,12 @@ def arrival_summary(arrival_time, rendezvous_time):
     }
 
 
-def chain_order(ranks):
+def chain_order(ranks: ArrayLike) -> np.ndarray:
     """Robot indices sorted by rank (rank 1 first)."""
     return np.argsort(np.asarray(ranks, dtype=float), kind='stable')
 
 
-def spacing_errors(positions, ranks, spacing):
+def spacing_errors(positions: ArrayLike, ranks: ArrayLike, spacing: float) -> np.ndarray:
     """
     Signed spacing error dist(rank i, rank i-1) - l [m] of each follower along the chain.
 
@@ -128,13 +129,13 @@ def spacing_errors(positions, ranks, spacing):
     return gaps - spacing
 
 
-def tracking_error(leader_position, desired_position):
+def tracking_error(leader_position: ArrayLike, desired_position: ArrayLike) -> np.ndarray:
     """Distance [m] between the leader and the desired point of the path."""
     d = np.asarray(leader_position) - np.asarray(desired_position)
     return np.hypot(d[..., 0], d[..., 1])
 
 
-def ranks_by_distance(positions, point):
+def ranks_by_distance(positions: ArrayLike, point: ArrayLike) -> np.ndarray:
     """Ranks 1..N by distance to a point (the flock's order when every robot sees all)."""
     d = np.linalg.norm(np.asarray(positions) - np.asarray(point), axis=-1)
     return np.argsort(np.argsort(d, kind='stable'), kind='stable') + 1.0

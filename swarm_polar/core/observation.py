@@ -16,13 +16,15 @@ Both engines compute a bearing with the same elementwise formula, so they agree 
 """
 
 import dataclasses
+from typing import Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 _FAR_AWAY = 1e300   # added to (subtracted from) invalid ranges in nearest_farthest
 
 
-def take_last(values, index):
+def take_last(values: ArrayLike, index: ArrayLike) -> np.ndarray:
     """values[..., index] for an index array of the leading shape: (..., M) -> (...)."""
     index = np.asarray(index)
     if index.ndim == 0:
@@ -38,23 +40,23 @@ class Readings:
     range: np.ndarray
     valid: np.ndarray
 
-    def bearing_at(self, index):
+    def bearing_at(self, index: ArrayLike) -> np.ndarray:
         """Bearing [rad] of reading `index` (shape of the leading axes)."""
         raise NotImplementedError
 
-    def payload_at(self, index):
+    def payload_at(self, index: ArrayLike) -> np.ndarray:
         """Payload (..., P) of reading `index`."""
         raise NotImplementedError
 
-    def bearing_all(self):
+    def bearing_all(self) -> np.ndarray:
         """Bearings of all readings (..., M)."""
         raise NotImplementedError
 
-    def payload_all(self, column):
+    def payload_all(self, column: int) -> np.ndarray:
         """Payload column `column` of all readings (..., M)."""
         raise NotImplementedError
 
-    def nearest_farthest(self):
+    def nearest_farthest(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         Indices of the nearest and farthest valid reading, and whether any reading is valid.
 
@@ -68,7 +70,7 @@ class Readings:
         far = np.argmax(penalty, axis=-1)
         return near, far, valid.any(axis=-1)
 
-    def first_with(self, column, value):
+    def first_with(self, column: int, value: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """
         Index of the first valid reading whose payload `column` equals `value`, and whether
         there is one: two (...) arrays (value has the leading shape).
@@ -76,17 +78,17 @@ class Readings:
         match = self.valid & (self.payload_all(column) == np.asarray(value)[..., None])
         return np.argmax(match, axis=-1), match.any(axis=-1)
 
-    def range_at(self, index):
+    def range_at(self, index: ArrayLike) -> np.ndarray:
         """Range [m] of reading `index` (shape of the leading axes)."""
         return take_last(self.range, index)
 
-    def point_at(self, index):
+    def point_at(self, index: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Position (x, y) [m, robot frame] of reading `index`."""
         r = self.range_at(index)
         b = self.bearing_at(index)
         return r * np.cos(b), r * np.sin(b)
 
-    def points_all(self):
+    def points_all(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions (x, y) [m, robot frame] of all readings, each (..., M)."""
         b = self.bearing_all()
         return self.range * np.cos(b), self.range * np.sin(b)
@@ -117,20 +119,20 @@ class DenseReadings(Readings):
         self.valid = np.asarray(valid, dtype=bool)
         self.payload = np.asarray(payload, dtype=float)
 
-    def bearing_at(self, index):
+    def bearing_at(self, index: ArrayLike) -> np.ndarray:
         """Bearing [rad] of reading `index`."""
         return take_last(self.bearing, index)
 
-    def payload_at(self, index):
+    def payload_at(self, index: ArrayLike) -> np.ndarray:
         """Payload (..., P) of reading `index`."""
         idx = np.expand_dims(np.expand_dims(index, -1), -1)
         return np.take_along_axis(self.payload, idx, axis=-2)[..., 0, :]
 
-    def bearing_all(self):
+    def bearing_all(self) -> np.ndarray:
         """Bearings of all readings (..., M)."""
         return self.bearing
 
-    def payload_all(self, column):
+    def payload_all(self, column: int) -> np.ndarray:
         """Payload column of all readings (..., M)."""
         return self.payload[..., column]
 
@@ -177,3 +179,20 @@ class Decision:
     hold: np.ndarray
     payload: np.ndarray
     memory: np.ndarray
+
+
+class SwarmState(Protocol):
+    """
+    What a behaviour's timing tracker reads after each step: the batch engine (a World), or
+    the spawner's monitor for a ROS run.
+
+    :ivar poses: (B, N, 3) ground truth [m, m, rad]
+    :ivar alive: (B, N) bool
+    :ivar time: sim time [s]
+    :ivar memory: (B, N, K) the robots' memory, or None where it is not known (a ROS run)
+    """
+
+    poses: np.ndarray
+    alive: np.ndarray
+    time: float
+    memory: np.ndarray | None

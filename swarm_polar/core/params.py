@@ -113,7 +113,7 @@ class RobotParams(Validated):
                               's', lo=0.0, lo_open=True)
 
 
-def parse_assignment(text):
+def parse_assignment(text: str) -> tuple[str, str]:
     """Split a `name=value` command-line override into (name, value string)."""
     name, sep, value = text.partition('=')
     if not sep or not name.strip():

@@ -21,7 +21,7 @@ import yaml
 from swarm_polar.core.errors import InputError
 
 
-def read_sections(path, nodes=('world',)):
+def read_sections(path: str, nodes: tuple[str, ...]=('world',)) -> dict:
     """
     Merged `ros__parameters` of the wildcard section and of the given node names.
 

@@ -6,9 +6,13 @@ by the behaviour's own (its METRICS and step_metrics). Both engines record these
 /swarm/metrics and put them into the JSON summary's initial and final metrics.
 """
 
+from typing import TYPE_CHECKING
 import numpy as np
 
 from swarm_polar.core import behaviours, metrics
+
+if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
+    from swarm_polar.core.params import SwarmParams
 
 COMMON = {'time': 's', 'average_distance': 'm', 'main_aggregate_fraction': 'fraction',
           'ecs': 'robots', 'td': 'm (sum)', 'largest_cluster': 'robots', 'live_robots': 'robots'}
@@ -24,7 +28,7 @@ def units(behaviour: str) -> dict[str, str]:
     return {**COMMON, **behaviours.get(behaviour).METRICS}
 
 
-def step_metrics(params, landmarks: np.ndarray, time: float, positions: np.ndarray,
+def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: np.ndarray,
                  alive: np.ndarray, first: np.ndarray) -> np.ndarray:
     """
     Per-step metrics of one swarm, in the order of step_columns.
@@ -43,7 +47,7 @@ def step_metrics(params, landmarks: np.ndarray, time: float, positions: np.ndarr
     return np.array(row, dtype=float)
 
 
-def snapshot(params, landmarks: np.ndarray, time: float, positions: np.ndarray,
+def snapshot(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: np.ndarray,
              first: np.ndarray) -> dict:
     """Every metric of one swarm at one moment, as a dict (the JSON summary's initial/final)."""
     out = metrics.aggregation_metrics(positions, params.t_close)

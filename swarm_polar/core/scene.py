@@ -9,6 +9,7 @@ import dataclasses
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 RED = (230, 60, 50)
 BLUE = (60, 120, 230)
@@ -48,7 +49,7 @@ class Overlay:
     chain: np.ndarray | None = None
 
 
-def circle(centre, radius: float, n: int = 128) -> np.ndarray:
+def circle(centre: ArrayLike, radius: float, n: int  =  128) -> np.ndarray:
     """(n, 2) points of a closed circle [m]."""
     a = np.linspace(0.0, 2.0 * math.pi, n)
     return np.column_stack([centre[0] + radius * np.cos(a), centre[1] + radius * np.sin(a)])

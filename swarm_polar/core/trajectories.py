@@ -11,11 +11,13 @@ the beacon the robots rank themselves by.
 """
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core.errors import ParameterError
 
 
-def position(kind, t, radius, omega):
+def position(kind: str, t: ArrayLike, radius: float,
+             omega: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Offset (x, y) [m] of the desired point from the path centre at time t [s]."""
     wt = omega * np.asarray(t, dtype=float)
     if kind == 'circle':
@@ -26,7 +28,8 @@ def position(kind, t, radius, omega):
     raise ParameterError(msg)
 
 
-def velocity(kind, t, radius, omega):
+def velocity(kind: str, t: ArrayLike, radius: float,
+             omega: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Velocity (dx/dt, dy/dt) [m/s] of the desired point at time t [s]."""
     wt = omega * np.asarray(t, dtype=float)
     if kind == 'circle':
@@ -37,13 +40,13 @@ def velocity(kind, t, radius, omega):
     raise ParameterError(msg)
 
 
-def heading(kind, t, radius, omega):
+def heading(kind: str, t: ArrayLike, radius: float, omega: ArrayLike) -> np.ndarray:
     """Direction of travel [rad, world frame] of the desired point at time t [s]."""
     vx, vy = velocity(kind, t, radius, omega)
     return np.arctan2(vy, vx)
 
 
-def turn_rate(kind, t, radius, omega):
+def turn_rate(kind: str, t: ArrayLike, radius: float, omega: ArrayLike) -> np.ndarray:
     """Rate of change [rad/s] of the direction of travel of the desired point at time t [s]."""
     wt = omega * np.asarray(t, dtype=float)
     vx, vy = velocity(kind, t, radius, omega)
@@ -54,6 +57,6 @@ def turn_rate(kind, t, radius, omega):
     return (vx * ay - vy * ax) / (vx ** 2 + vy ** 2)
 
 
-def start(kind, radius, omega):
+def start(kind: str, radius: float, omega: ArrayLike) -> tuple[float, float]:
     """Offset (x, y) [m] of the trajectory start (t = 0) from its centre."""
     return position(kind, 0.0, radius, omega)

@@ -53,7 +53,8 @@ def catch_signals(patient=False):
     return stop
 
 
-def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
+def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
+              interrupted=0):
     """
     Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
 
@@ -71,8 +72,9 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
     :param until: optional callable() -> bool; spinning stops when it returns True
     :param patient: later signals are ignored too (the recorder: finishing its file must not
         be cut short)
-    :returns: exit status: 0, 130 when a signal (Ctrl-C, SIGTERM) stopped it, 2 for bad
-        parameters
+    :param interrupted: the exit status when a signal (Ctrl-C, SIGTERM) stopped it: 0 as in
+        the Jazzy demos, 130 for a node whose work it cut short (the world before the end)
+    :returns: exit status: 0, `interrupted`, or 2 for bad parameters
     """
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = catch_signals(patient)
@@ -98,4 +100,4 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False):
             node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
-    return 130 if stop else 0
+    return interrupted if stop else 0

@@ -368,7 +368,7 @@ def main(args=None):
         nodes.append(WorldNode())
         return nodes
 
-    status = run_nodes(build, args=args, label='world',
+    status = run_nodes(build, args=args, label='world', interrupted=130,
                        until=lambda: bool(nodes) and nodes[0].linger_over())
     if status == 0 and nodes and not getattr(nodes[0], 'ok', False):
         status = 1

@@ -49,7 +49,7 @@ class LiveView:
         self.pending = None
         self.logged = 0
 
-    def step(self, step, poses, alive):
+    def step(self, step: int, poses: np.ndarray, alive: np.ndarray) -> None:
         """The ground truth after `step` steps; logged now or kept for the next interval."""
         if self.first is None:
             self.first = np.array(poses[:, :2])
@@ -61,7 +61,7 @@ class LiveView:
             self.last_logged = now
             self.flush()
 
-    def flush(self):
+    def flush(self) -> None:
         """Log the pending step."""
         import rerun as rr
         if self.pending is None:
@@ -86,7 +86,7 @@ class LiveView:
                 rec.log(replay.metric_path(name, self.families[name]), rr.Scalars(value))
         self.logged += 1
 
-    def close(self):
+    def close(self) -> None:
         """Log what is pending and flush the stream."""
         self.flush()
         self.rec.flush()

@@ -25,6 +25,9 @@ import struct
 import time
 from io import BytesIO
 from struct import error as struct_error
+from typing import Any
+from collections.abc import Iterator
+from collections.abc import Sequence
 
 import numpy as np
 from mcap.exceptions import McapError
@@ -35,6 +38,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_ros2._cdr import CdrWriter
 from mcap_ros2._dynamic import serialize_dynamic
 from mcap_ros2.decoder import DecoderFactory
+from numpy.typing import ArrayLike
 
 from swarm_polar import __version__, graph
 from swarm_polar.core.errors import InputError, SwarmPolarError
@@ -54,7 +58,7 @@ class RecordingError(SwarmPolarError):
     """A recording cannot be written or read."""
 
 
-def check_output(path, force=False):
+def check_output(path: str, force: bool = False) -> str:
     """Refuse an existing file (unless force) or an unwritable place, before any run starts."""
     path = os.path.abspath(path)
     if os.path.isdir(path):
@@ -84,7 +88,7 @@ class RunWriter:
         self.last_flush = time.monotonic()
         self.closed = False
 
-    def channel(self, topic, type_name, qos=RELIABLE_QOS):
+    def channel(self, topic: str, type_name: str, qos: str = RELIABLE_QOS) -> int:
         """Channel id of a topic (registered with its schema on first use)."""
         if topic not in self.channels:
             if type_name not in self.schemas:
@@ -96,7 +100,8 @@ class RunWriter:
                 metadata={'offered_qos_profiles': qos})
         return self.channels[topic]
 
-    def write_cdr(self, topic, type_name, data, log_time_ns, publish_time_ns=None):
+    def write_cdr(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
+                  publish_time_ns: int | None = None) -> None:
         """Write a serialized (CDR) message unchanged."""
         channel = self.channel(topic, type_name)
         self.counts[topic] = self.counts.get(topic, 0) + 1
@@ -106,34 +111,34 @@ class RunWriter:
                                 sequence=self.counts[topic])
         self.maybe_flush()
 
-    def encode(self, type_name, message):
+    def encode(self, type_name: str, message: dict) -> bytes:
         """CDR bytes of a message given as a dict, from its definition (no ROS needed)."""
         if type_name not in self.encoders:
             self.encoders[type_name] = serialize_dynamic(type_name, schema_text(type_name))
         return self.encoders[type_name][type_name](message)
 
-    def write_dict(self, topic, message, log_time_ns):
+    def write_dict(self, topic: str, message: dict, log_time_ns: int) -> None:
         """Encode and write a message given as a dict."""
         type_name = TYPES[topic]
         self.write_cdr(topic, type_name, self.encode(type_name, message), log_time_ns)
 
-    def metadata(self, name, values):
+    def metadata(self, name: str, values: dict) -> None:
         """Add a metadata record (values are JSON-encoded)."""
         self.writer.add_metadata(name, {k: json.dumps(v) for k, v in values.items()})
 
-    def maybe_flush(self):
+    def maybe_flush(self) -> None:
         """Close the chunk and flush to the OS at least every flush_every seconds."""
         now = time.monotonic()
         if now - self.last_flush >= self.flush_every:
             self.flush()
             self.last_flush = now
 
-    def flush(self):
+    def flush(self) -> None:
         """Close the current chunk and hand the bytes to the OS."""
         self.writer.flush()
         self.stream.flush()
 
-    def close(self):
+    def close(self) -> None:
         """Write the summary (statistics, indexes) and close the file."""
         if not self.closed:
             self.closed = True
@@ -147,7 +152,8 @@ class RunWriter:
         self.close()
 
 
-def table_message(values, columns, rows_label=graph.ROBOT_ROWS):
+def table_message(values: ArrayLike, columns: Sequence[str],
+                  rows_label: str = graph.ROBOT_ROWS) -> dict:
     """Float64MultiArray as a dict, for the dynamic encoder."""
     m, c = values.shape
     return {'layout': {'dim': [{'label': rows_label, 'size': m, 'stride': m * c},
@@ -156,12 +162,12 @@ def table_message(values, columns, rows_label=graph.ROBOT_ROWS):
             'data': values.ravel().tolist()}
 
 
-def stamp(ns):
+def stamp(ns: int) -> dict:
     """builtin_interfaces/Time dict of a time in nanoseconds."""
     return {'sec': int(ns // 1_000_000_000), 'nanosec': int(ns % 1_000_000_000)}
 
 
-def tf_message(poses, ns, names):
+def tf_message(poses: np.ndarray, ns: int, names: Sequence[str]) -> dict:
     """tf2_msgs/TFMessage dict: one world -> robot transform per robot (for Rerun's loader)."""
     half = 0.5 * poses[:, 2]
     z, w = np.sin(half), np.cos(half)
@@ -204,7 +210,7 @@ class TfEncoder:
         self.stamp_at = np.add.outer(stamps, np.arange(8))
         self.numbers_at = np.add.outer(numbers, np.arange(56))
 
-    def encode(self, poses, ns):
+    def encode(self, poses: np.ndarray, ns: int) -> bytes:
         """Bytes of the world -> robot transforms of poses (N, 3) at ns."""
         half = 0.5 * poses[:, 2]
         values = np.zeros((len(poses), 7), dtype='<f8')
@@ -227,7 +233,7 @@ class RunReader:
         if not os.path.isfile(path):
             raise InputError(f'cannot read {path}: no such file')
 
-    def messages(self, topics=None):
+    def messages(self, topics: Sequence[str] | None = None) -> Iterator[tuple[str, int, Any]]:
         """Yield (topic, log_time_ns, decoded message) in file order."""
         count = 0
         with open(self.path, 'rb') as stream:
@@ -252,7 +258,7 @@ class RunReader:
             if self.truncated and self.error is None:
                 self.error = 'no summary (the recording was not finished)'
 
-    def metadata(self):
+    def metadata(self) -> dict:
         """The 'swarm_polar' metadata record (decoded), or {} if absent or unreadable."""
         try:
             with open(self.path, 'rb') as stream:

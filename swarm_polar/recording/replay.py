@@ -18,6 +18,8 @@ with a blueprint: the map left, one plot per metric family and the parameters ri
 """
 
 import json
+from typing import Any
+from collections.abc import Callable
 
 import numpy as np
 
@@ -40,7 +42,7 @@ def _table(msg):
     return np.asarray(msg.data, dtype=float).reshape(dims[0].size, dims[1].size)
 
 
-def load(path, progress=None):
+def load(path: str, progress: Callable | None = None) -> dict:
     """
     Read a run: dict with params, times (T,), poses (T, N, 3), metric names and values,
     failure steps, and whether the file was truncated.
@@ -75,14 +77,14 @@ FAMILIES = {'m': ('distance', 'distance [m]'), 'fraction': ('fraction', 'fractio
             'm^2': ('area', 'area [m^2]')}
 
 
-def families(behaviour):
+def families(behaviour: str | None) -> dict[str, str]:
     """{column: family} of a behaviour's metrics: one plot per family (unit)."""
     units = run_metrics.units(behaviour)
     return {name: FAMILIES.get(unit, ('other', 'other'))[0]
             for name, unit in units.items() if name != 'time'}
 
 
-def cluster_colours(positions, t_close):
+def cluster_colours(positions: np.ndarray, t_close: float) -> np.ndarray:
     """(N, 3) colours of one step's robots: the largest cluster first in the palette."""
     labels = metrics.cluster_labels(positions, t_close)
     sizes = np.bincount(labels)
@@ -92,7 +94,8 @@ def cluster_colours(positions, t_close):
     return PALETTE[rank[labels] % len(PALETTE)]
 
 
-def colours(params, overlay, positions):
+def colours(params: 'SwarmParams | None', overlay: scene.Overlay,
+            positions: np.ndarray) -> np.ndarray:
     """(N, 3) colours of one step: by role where the behaviour gives roles, else by cluster."""
     if overlay.roles is not None:
         return ROLE_COLOURS[overlay.roles]
@@ -109,7 +112,7 @@ def _run_colours(run, overlay):
     return out
 
 
-def run_overlay(params, first):
+def run_overlay(params: 'SwarmParams | None', first: np.ndarray) -> scene.Overlay:
     """The behaviour's overlay of a run (nothing when the parameters are unknown)."""
     if params is None:
         return scene.Overlay()
@@ -117,7 +120,7 @@ def run_overlay(params, first):
     return behaviours.get(params.behaviour).overlay(params, lms, first)
 
 
-def blueprint(behaviour=None):
+def blueprint(behaviour: str | None = None) -> Any:
     """Map on the left; one plot per metric family and the parameters on the right."""
     import rerun.blueprint as rrb
     names = sorted(set(families(behaviour).values()), key=_family_order) if behaviour else []
@@ -137,7 +140,8 @@ def _family_title(family):
     return next((title for f, title in FAMILIES.values() if f == family), family)
 
 
-def log_static(rec, params, overlay, engine='?'):
+def log_static(rec: Any, params: 'SwarmParams | None', overlay: scene.Overlay,
+               engine: str = '?') -> None:
     """The workspace outline, the behaviour's shapes and the parameters (static)."""
     import rerun as rr
     if params is None:
@@ -159,12 +163,12 @@ def log_static(rec, params, overlay, engine='?'):
             static=True)
 
 
-def metric_path(name, family):
+def metric_path(name: str, family: str) -> str:
     """Entity path of a metric's series."""
     return f'metrics/{family}/{name}'
 
 
-def send(run, rec):
+def send(run: dict, rec: Any) -> None:
     """Log a loaded run into a Rerun RecordingStream."""
     import rerun as rr
     params, poses, times = run['params'], run['poses'], run['times']
@@ -204,7 +208,8 @@ def _send_metrics(run, rec):
 WEB_PORT = 9090
 
 
-def replay(path, save=None, spawn=False, serve_web=False, progress=None):
+def replay(path: str, save: str | None = None, spawn: bool = False, serve_web: bool = False,
+           progress: Callable | None = None) -> dict:
     """
     Load a run and send it to Rerun: an .rrd file, a spawned viewer, or the web viewer.
 
@@ -232,7 +237,7 @@ def replay(path, save=None, spawn=False, serve_web=False, progress=None):
     return run
 
 
-def inspect(path):
+def inspect(path: str) -> dict:
     """Summary of a recording: topics and counts, duration, parameters, final metrics."""
     reader = mcap_io.RunReader(path)
     counts, first, last, final_metrics, columns = {}, None, None, None, None

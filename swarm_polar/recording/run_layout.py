@@ -8,6 +8,7 @@ them with the run's parameters; the ROS metrics node adds the world's own messag
 the batch engine encodes the same messages from its arrays.
 """
 
+from typing import TYPE_CHECKING
 import json
 
 import numpy as np
@@ -18,8 +19,11 @@ from swarm_polar.core.timebase import step_stamp, step_time
 from swarm_polar.recording import mcap_io
 from swarm_polar.sim import scenarios
 
+if TYPE_CHECKING:   # only for annotations
+    from swarm_polar.core.params import SwarmParams
 
-def stamp_ns(step, t_s):
+
+def stamp_ns(step: int, t_s: float) -> int:
     """Nanoseconds of step `step`."""
     sec, nsec = step_stamp(step, t_s)
     return sec * 1_000_000_000 + nsec
@@ -42,7 +46,7 @@ class StepRecorder:
                                         'parameters': params.as_dict(),
                                         'landmarks': lms.tolist()})
 
-    def metrics_row(self, step, poses, alive):
+    def metrics_row(self, step: int, poses: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """The metrics of one step (also kept as .last)."""
         p = self.params
         if self.first is None:
@@ -51,7 +55,7 @@ class StepRecorder:
                                              poses[:, :2], alive, self.first)
         return self.last
 
-    def write_step(self, step, poses, alive):
+    def write_step(self, step: int, poses: np.ndarray, alive: np.ndarray) -> None:
         """Write /swarm/metrics and /tf for the poses after `step` steps."""
         ns = stamp_ns(step, self.params.t_s)
         row = self.metrics_row(step, poses, alive)
@@ -61,7 +65,8 @@ class StepRecorder:
                               ns)
 
 
-def write_batch_run(path, params, times_poses_commands, failed_at, force=False):
+def write_batch_run(path: str, params: 'SwarmParams | None', times_poses_commands: tuple,
+                    failed_at: np.ndarray, force: bool = False) -> dict:
     """
     Record one batch-engine swarm in the run layout.
 

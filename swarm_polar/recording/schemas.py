@@ -23,7 +23,7 @@ SHIPPED = pathlib.Path(__file__).resolve().parent / 'msg'
 SEPARATOR = '=' * 80
 
 
-def short_name(type_name):
+def short_name(type_name: str) -> str:
     """'std_msgs/msg/String' or 'std_msgs/String' -> ('std_msgs', 'String')."""
     parts = type_name.split('/')
     if len(parts) == 3 and parts[1] == 'msg':
@@ -41,7 +41,7 @@ def _prefixes():
     yield pathlib.Path(sys.prefix)
 
 
-def definition_path(pkg, name, shipped_only=False):
+def definition_path(pkg: str, name: str, shipped_only: bool = False) -> str:
     """Path of the .msg file of pkg/name: installed first, then the shipped copy."""
     if not shipped_only:
         for prefix in _prefixes():
@@ -55,7 +55,7 @@ def definition_path(pkg, name, shipped_only=False):
     raise InputError(msg)
 
 
-def dependencies(pkg, text):
+def dependencies(pkg: str, text: str) -> list[str]:
     """Message types ('pkg/Type') used by the fields of a .msg text, sorted."""
     deps = set()
     for line in text.splitlines():
@@ -81,7 +81,7 @@ def dependencies(pkg, text):
 
 
 @functools.lru_cache(maxsize=None)
-def schema_text(type_name, shipped_only=False):
+def schema_text(type_name: str, shipped_only: bool = False) -> str:
     """The rosbag2 ros2msg schema text of a message type."""
     pkg, name = short_name(type_name)
     root = definition_path(pkg, name, shipped_only).read_text()

@@ -2,20 +2,28 @@
 # SPDX-License-Identifier: Apache-2.0
 """Run the batch engine over seeds and summarise the runs (what `swarm-polar sim` does)."""
 
+from typing import TYPE_CHECKING
+from collections.abc import Callable
 import numpy as np
 
 from swarm_polar.sim import results
 from swarm_polar.sim.engine import BatchEngine
 from swarm_polar.core import behaviours
+from swarm_polar.sim.engine import Trace
+
+if TYPE_CHECKING:   # only for annotations
+    from swarm_polar.core.params import SwarmParams
 
 
-def trackers_for(params, landmarks):
+def trackers_for(params: 'SwarmParams', landmarks: np.ndarray) -> list:
     """The timing trackers of the run's behaviour (see core.behaviours): a list, maybe empty."""
     tracker = behaviours.get(params.behaviour).timing(params, landmarks)
     return [] if tracker is None else [tracker]
 
 
-def run_batch(params, seeds, progress=None, trace_every=0, failures=None):
+def run_batch(params: 'SwarmParams', seeds: list[int] | None, progress: Callable | None = None,
+              trace_every: int = 0,
+              failures: dict | None = None) -> tuple[dict, BatchEngine, list, Trace | None]:
     """
     Simulate len(seeds) swarms together and summarise them.
 

@@ -17,6 +17,8 @@ streams, so a seed gives the same run alone or in a batch.
 
 import dataclasses
 import time as wallclock
+from collections.abc import Callable
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -33,7 +35,7 @@ class Trace:
     poses: list
     commands: list
 
-    def arrays(self):
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(times (T,), poses (T, B, N, 3), commands (T, B, N, 2))."""
         return np.array(self.times), np.array(self.poses), np.array(self.commands)
 
@@ -51,13 +53,15 @@ class BatchEngine(World):
         self.behaviour = behaviours.get(params.behaviour)
         self.memory = behaviours.initial_memory(params.behaviour, self.alive.shape)
 
-    def step(self):
+    def step(self) -> None:
         """Advance every swarm by one control iteration."""
         v, omega, payload, self.memory = behaviours.robot_step(self.sense(), self.memory,
                                                                self.params)
         self.advance(v, omega, payload)
 
-    def run(self, iterations=None, trace_every=0, trackers=(), progress=None, failures=None):
+    def run(self, iterations: int | None = None, trace_every: int = 0, trackers: Sequence = (),
+            progress: Callable | None = None,
+            failures: dict | None = None) -> tuple[Trace | None, float]:
         """
         Run the remaining iterations.
 
@@ -91,7 +95,7 @@ class BatchEngine(World):
                 progress(done, total)
         return trace, wallclock.perf_counter() - start
 
-    def ranks(self):
+    def ranks(self) -> np.ndarray | None:
         """(B, N) flocking ranks (0 where unranked); None for other behaviours."""
         if 'rank' not in self.behaviour.MEMORY:
             return None

@@ -16,7 +16,9 @@ import importlib.util
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+Selection = tuple[np.ndarray, np.ndarray, np.ndarray]   # (near, far, seen), each (B, N)
 AVAILABLE = importlib.util.find_spec('numba') is not None    # an accelerator, not a requirement
 MIN_PAIRS = 50_000    # below this many pairs per step numpy is as fast as loading the kernels
 # All pairs up to this many robots; above, for a finite radius, cell lists (here) or a cKDTree
@@ -25,7 +27,7 @@ ALL_PAIRS_MAX = 400
 SLACK = 1e-9          # cells are this much wider than the radius (the exact test is d <= r)
 
 
-def worth(swarms, robots):
+def worth(swarms: int, robots: ArrayLike) -> bool:
     """Whether the kernels pay for B swarms of N robots (all pairs)."""
     return AVAILABLE and swarms * robots * robots >= MIN_PAIRS
 
@@ -36,7 +38,8 @@ def _jit():
     return compiled
 
 
-def dense_sensing(xy, radius, alive):
+def dense_sensing(xy: np.ndarray, radius: float,
+                  alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, Selection]:
     """
     All pairs in one pass: range, valid, and each robot's nearest and farthest valid reading.
 
@@ -61,7 +64,8 @@ def _gridded(radius, n):
     return math.isfinite(radius) and n > ALL_PAIRS_MAX
 
 
-def select(xy, radius, alive):
+def select(xy: np.ndarray, radius: float,
+           alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     (near, far, seen) of every robot, without building the pair arrays.
 
@@ -82,7 +86,8 @@ def select(xy, radius, alive):
     return near, far, seen
 
 
-def first_with(xy, radius, alive, column, value):
+def first_with(xy: np.ndarray, radius: float, alive: np.ndarray, column: int,
+               value: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """
     The first valid reading j of robot i with column[b, j] == value[b, i] (lowest j; all pairs
     or cell lists as in select).
@@ -104,7 +109,8 @@ def first_with(xy, radius, alive, column, value):
     return index, found
 
 
-def nearest_farthest(range_, valid):
+def nearest_farthest(range_: np.ndarray,
+                     valid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(near, far, seen) of (B, N, M) readings; the first of equal ranges, 0 where none."""
     b, n = range_.shape[:2]
     near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)

@@ -14,18 +14,25 @@ Run summaries: the JSON both engines write (`--json`), so their runs compare dir
 }
 """
 
+from typing import TYPE_CHECKING
 import json
 import math
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar import __version__
 from swarm_polar.core import run_metrics
 from swarm_polar.core.timebase import step_time
 
+if TYPE_CHECKING:   # only for annotations
+    from swarm_polar.core.params import SwarmParams
 
-def run_record(params, seed, initial, final, landmarks, timing=None, failed=(), ranks=None,
-               steps=None):
+
+def run_record(params: 'SwarmParams', seed: int, initial: np.ndarray, final: ArrayLike,
+               landmarks: ArrayLike, timing: dict | None = None, failed: Sequence[int] = (),
+               ranks: ArrayLike | None = None, steps: int | None = None) -> dict:
     """
     Summary of one swarm's run from its initial and final (N, 3) postures.
 
@@ -50,7 +57,7 @@ def run_record(params, seed, initial, final, landmarks, timing=None, failed=(), 
     return record
 
 
-def flatten(record):
+def flatten(record: dict) -> dict[str, float]:
     """'initial.x' / 'final.x' / 'timing.x' numbers of a run record."""
     out = {}
     for group in ('initial', 'final', 'timing'):
@@ -70,7 +77,8 @@ def _stats(values):
             'max': float(ok.max()), 'count': int(len(ok))}
 
 
-def summarise(engine_name, params, runs, wall_seconds=None):
+def summarise(engine_name: str, params: 'SwarmParams', runs: list[dict],
+              wall_seconds: float | None = None) -> dict:
     """The whole JSON document of a run over one or more seeds."""
     flat = [flatten(r) for r in runs]
     keys = sorted({k for f in flat for k in f})
@@ -100,14 +108,14 @@ def _clean(value):
     return value
 
 
-def write_json(path, doc):
+def write_json(path: str, doc: dict) -> None:
     """Write a summary document (NaN as null, inf as 'inf')."""
     with open(path, 'w') as stream:
         json.dump(_clean(doc), stream, indent=1)
         stream.write('\n')
 
 
-def table(doc):
+def table(doc: dict) -> str:
     """Human-readable table of initial/final metrics (mean and spread over seeds)."""
     summary = doc['summary']
     names = sorted({k.split('.', 1)[1] for k in summary if k.startswith(('initial.', 'final.'))})

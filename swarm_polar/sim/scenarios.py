@@ -7,24 +7,29 @@ Every random draw of a run comes from a stream derived from (seed, purpose), so 
 same run whether it is simulated alone, batched with other seeds, or by the ROS world.
 """
 
+from typing import TYPE_CHECKING
 import csv
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core import behaviours
 from swarm_polar.core.angles import wrap
 from swarm_polar.core.errors import InputError
 
+if TYPE_CHECKING:   # only for annotations
+    from swarm_polar.core.params import SwarmParams
+
 STREAM_POSTURES, STREAM_SCENARIO, STREAM_SENSING = 0, 1, 2
 
 
-def rng(seed, stream):
+def rng(seed: int, stream: int) -> np.random.Generator:
     """Generator for one purpose of one seed."""
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(stream,)))
 
 
-def random_postures(params, seed):
+def random_postures(params: 'SwarmParams', seed: int) -> np.ndarray:
     """(N, 3) postures uniform in the workspace square, headings uniform in [-pi, pi)."""
     g = rng(seed, STREAM_POSTURES)
     n, w = params.robots, params.workspace
@@ -33,7 +38,7 @@ def random_postures(params, seed):
     return np.column_stack([xy, theta])
 
 
-def read_postures(path):
+def read_postures(path: str) -> np.ndarray:
     """
     Read initial postures from a CSV with header x,y,theta [m, m, rad], one robot a row.
 
@@ -69,7 +74,7 @@ def read_postures(path):
     return np.array(values)
 
 
-def write_postures(path, poses):
+def write_postures(path: str, poses: ArrayLike) -> None:
     """Write (N, 3) postures as a CSV readable by read_postures."""
     with open(path, 'w', newline='') as stream:
         out = csv.writer(stream)
@@ -77,7 +82,7 @@ def write_postures(path, poses):
         out.writerows(np.asarray(poses).tolist())
 
 
-def initial_postures(params, seed):
+def initial_postures(params: 'SwarmParams', seed: int) -> np.ndarray:
     """The run's initial postures: from params.initial if set, else random for the seed."""
     if params.initial:
         poses = read_postures(params.initial)
@@ -89,7 +94,7 @@ def initial_postures(params, seed):
     return random_postures(params, seed)
 
 
-def landmarks(params, seed):
+def landmarks(params: 'SwarmParams', seed: int) -> np.ndarray:
     """(L, 2) beacon positions [m] of the run: placed by its behaviour (place_landmarks)."""
     behaviour = behaviours.get(params.behaviour)
     points = behaviour.place_landmarks(params, rng(seed, STREAM_SCENARIO))

@@ -30,6 +30,7 @@ import math
 
 import numpy as np
 from scipy.spatial import cKDTree
+from numpy.typing import ArrayLike
 
 from swarm_polar.core.angles import compass, wrap
 from swarm_polar.core.observation import Observation, Readings, take_last
@@ -117,12 +118,12 @@ class AllPairsReadings(_GeometryReadings):
         self.selection = None
 
     @property
-    def range(self):
+    def range(self) -> np.ndarray:
         """Ranges (B, N, N) [m]."""
         return self._range
 
     @property
-    def valid(self):
+    def valid(self) -> np.ndarray:
         """Validity (B, N, N) of each reading."""
         return self._valid
 
@@ -144,7 +145,7 @@ class AllPairsReadings(_GeometryReadings):
         x, y = self.xy[b, :, 0], self.xy[b, :, 1]
         return x[m] - x[i], y[m] - y[i], m
 
-    def nearest_farthest(self):
+    def nearest_farthest(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """As Readings.nearest_farthest, in one fused pass with the kernels."""
         if self.selection is None:
             if not self.fast:
@@ -152,7 +153,7 @@ class AllPairsReadings(_GeometryReadings):
             self.selection = kernels.nearest_farthest(self._range, self._valid)
         return self.selection
 
-    def payload_all(self, column):
+    def payload_all(self, column: int) -> np.ndarray:
         """Payload column of all readings (B, N, N)."""
         src = self.source[..., column]
         return np.broadcast_to(src[:, None, :], self.valid.shape)
@@ -181,32 +182,32 @@ class KernelReadings(AllPairsReadings):
         self.selection = self.selection or selection
 
     @property
-    def range(self):
+    def range(self) -> np.ndarray:
         """Ranges (B, N, N) [m], built on first use."""
         if self._range is None:
             self._build()
         return self._range
 
     @property
-    def valid(self):
+    def valid(self) -> np.ndarray:
         """Validity (B, N, N), built on first use."""
         if self._valid is None:
             self._build()
         return self._valid
 
-    def range_at(self, index):
+    def range_at(self, index: ArrayLike) -> np.ndarray:
         """Range [m] of reading `index`, from the geometry while the arrays are not built."""
         if self._range is None:
             return distance(self._delta(0, index), self._delta(1, index))
         return take_last(self._range, index)
 
-    def nearest_farthest(self):
+    def nearest_farthest(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(near, far, seen) from the kernels' search."""
         if self.selection is None and self._range is None:
             self.selection = kernels.select(self.xy, self.radius, self.alive)
         return super().nearest_farthest()
 
-    def first_with(self, column, value):
+    def first_with(self, column: int, value: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """As Readings.first_with, in one fused pass while the arrays are not built."""
         if self._range is None:
             return kernels.first_with(self.xy, self.radius, self.alive,
@@ -217,8 +218,7 @@ class KernelReadings(AllPairsReadings):
 class NeighbourListReadings(_GeometryReadings):
     """Padded neighbour lists: reading m of robot i is robot neighbour[b, i, m]."""
 
-    def __init__(self, *, dx, dy, neighbour, theta, valid, range_, payload,
-                 bearing_noise=None):
+    def __init__(self, *, dx, dy, neighbour, theta, valid, range_, payload, bearing_noise=None):
         """
         :param dx: (B, N, M) x_j - x_i [m, world frame]
         :param dy: (B, N, M) y_j - y_i [m]
@@ -240,7 +240,7 @@ class NeighbourListReadings(_GeometryReadings):
     def _listed_pairs(self, b, i, m):
         return self.dx[b][i, m], self.dy[b][i, m], self.neighbour[b][i, m]
 
-    def payload_all(self, column):
+    def payload_all(self, column: int) -> np.ndarray:
         """Payload column of all readings (B, N, M)."""
         src = self.source[..., column]
         return src[np.arange(len(src))[:, None, None], self.neighbour]
@@ -282,7 +282,7 @@ def _neighbours_tree(xy, radius):
     return dx, dy, neighbour, valid
 
 
-def distance(dx, dy):
+def distance(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
     """Range sqrt(dx^2 + dy^2) [m]: the one formula both engines use for every reading."""
     d = dx * dx
     d += dy * dy
@@ -386,7 +386,8 @@ class SensingModel:
                                 payload=payload, bearing_noise=noise, fast=self.fast,
                                 dx=dx, dy=dy)
 
-    def sense(self, poses, payload, alive, time):
+    def sense(self, poses: ArrayLike, payload: np.ndarray, alive: np.ndarray,
+              time: float) -> Observation:
         """
         Observations of all robots for one step.
 

@@ -19,23 +19,30 @@ the ROS world node (nodes/world.py) takes them from the robots' messages. Both c
 `advance`, so a lockstep ROS run and a batch run give the same trajectories.
 """
 
+from typing import TYPE_CHECKING
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core import behaviours, kinematics
 from swarm_polar.core.errors import ParameterError
 from swarm_polar.core.timebase import step_time
 from swarm_polar.sim import scenarios
 from swarm_polar.sim.sensing import SensingModel
+from swarm_polar.core.observation import Observation
+
+if TYPE_CHECKING:   # only for annotations
+    from swarm_polar.core.params import SwarmParams
 
 
-def world_limits(v, omega, params):
+def world_limits(v: np.ndarray, omega: np.ndarray,
+                 params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray]:
     """The wheel limits the world applies to any command (a robot cannot cheat physics)."""
     return kinematics.saturate(v, omega, params.wheel_radius, params.wheel_base,
                                params.wheel_max)
 
 
 def step(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
-         payload: np.ndarray, params):
+         payload: np.ndarray, params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     One step of physics for B swarms of N robots (the module docstring's steps 1-4).
 
@@ -86,11 +93,11 @@ class World:
         """Sim time [s] of the current step (nanosecond-quantised, as in a message stamp)."""
         return step_time(self.step_index, self.params.t_s)
 
-    def sense(self):
+    def sense(self) -> Observation:
         """Observation of every robot at the current step (failed robots are not sensed)."""
         return self.sensing.sense(self.poses, self.payload, self.alive, self.time)
 
-    def fail(self, robots, seed_index=None):
+    def fail(self, robots: ArrayLike, seed_index: int | None = None) -> None:
         """Mark robots failed from now on: they stop where they are and are no longer sensed."""
         rows = slice(None) if seed_index is None else seed_index
         idx = np.asarray(robots, dtype=int)
@@ -98,7 +105,7 @@ class World:
         self.alive[rows, idx] = False
         self.failed_at[rows, idx] = np.where(newly, self.step_index, self.failed_at[rows, idx])
 
-    def advance(self, v, omega, payload):
+    def advance(self, v: np.ndarray, omega: np.ndarray, payload: np.ndarray) -> None:
         """Apply one step of physics to the robots' commands (see `step`)."""
         self.poses, self.payload, self.last_command = step(self.poses, self.alive, v, omega,
                                                            payload, self.params)

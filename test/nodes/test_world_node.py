@@ -25,7 +25,7 @@ from swarm_polar.nodes.robot import RobotNode
 from swarm_polar.nodes.qos import EVENTS as EVENTS_QOS, ROBOT as QOS
 from swarm_polar.nodes.world import WorldNode, rab_rows
 from swarm_polar.sim import scenarios
-from swarm_polar.sim.sensing import SensingModel
+from swarm_polar.sim.sensing import NeighbourListReadings, SensingModel
 
 
 @pytest.fixture
@@ -63,9 +63,10 @@ def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
                                        np.full((len(lm), 4), np.nan)])
         expected = np.vstack([robot_rows, beacon_rows])
         assert np.array_equal(rows[bounds[i]:bounds[i + 1]], expected, equal_nan=True)
-    sensed = (np.broadcast_to(np.arange(robots), nb.valid[0].shape) if nb.neighbour is None
-              else nb.neighbour[0])[nb.valid[0]]
-    assert not np.isin(sensed, [2, 5]).any() and (nb.neighbour is None) == (robots < 400)
+    lists = isinstance(nb, NeighbourListReadings)
+    sensed = (nb.neighbour[0] if lists
+              else np.broadcast_to(np.arange(robots), nb.valid[0].shape))[nb.valid[0]]
+    assert not np.isin(sensed, [2, 5]).any() and lists == (robots > 400)
     assert nb.valid[0].sum() > 2 * robots and obs.landmark_valid.any()
 
 

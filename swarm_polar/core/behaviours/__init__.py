@@ -27,18 +27,24 @@ The registry below is the only list of behaviours: adding one is writing its mod
 it there.
 """
 
+from typing import TYPE_CHECKING
+from types import ModuleType
 import numpy as np
 
 from swarm_polar.core import control, kinematics
 from swarm_polar.core.behaviours import aggregation, dispersion, flocking, rendezvous
 from swarm_polar.core.errors import ParameterError
+from swarm_polar.core.observation import Observation
+
+if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
+    from swarm_polar.core.params import SwarmParams
 
 REGISTRY = {m.__name__.rsplit('.', 1)[-1]: m
             for m in (aggregation, dispersion, flocking, rendezvous)}
 NAMES = tuple(REGISTRY)
 
 
-def get(name):
+def get(name: str) -> ModuleType:
     """The behaviour module called `name`, or ParameterError."""
     try:
         return REGISTRY[name]
@@ -52,7 +58,8 @@ def initial_memory(name: str, shape: tuple) -> np.ndarray:
     return np.zeros(tuple(shape) + (len(get(name).MEMORY),))
 
 
-def robot_step(obs, memory: np.ndarray, params):
+def robot_step(obs: Observation, memory: np.ndarray,
+               params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """
     One control iteration of a robot: behaviour, posture law (eq. 5/11), wheel limits (eq. 6).
 

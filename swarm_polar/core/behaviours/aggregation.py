@@ -12,11 +12,16 @@ ECS, TD, largest cluster); it has no parameters, payload, memory or beacons of i
 """
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from swarm_polar.core.observation import Decision
+from swarm_polar.core.observation import Decision, Observation
 from swarm_polar.core.scene import Overlay
+
+if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
+    from swarm_polar.core.params import SwarmParams
 
 PAYLOAD = ()
 MEMORY = ()
@@ -29,12 +34,12 @@ class Parameters:
     """Aggregation has no parameters of its own."""
 
 
-def place_landmarks(params, draw) -> np.ndarray:
+def place_landmarks(params: 'SwarmParams', draw: np.random.Generator) -> np.ndarray:
     """No beacons: a (0, 2) array."""
     return np.zeros((0, 2))
 
 
-def decide(obs, memory, params) -> Decision:
+def decide(obs: Observation, memory: np.ndarray, params: 'SwarmParams') -> Decision:
     """Goal = centroid of self, nearest and farthest robot in range (Algorithm 1, lines 4-7)."""
     near, far, seen = obs.neighbours.nearest_farthest()
     nx, ny = obs.neighbours.point_at(near)
@@ -46,16 +51,17 @@ def decide(obs, memory, params) -> Decision:
         payload=np.zeros(shape + (0,)), memory=memory)
 
 
-def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: ArrayLike,
+                 alive: np.ndarray, first: np.ndarray) -> list:
     """No metrics beyond the common ones."""
     return []
 
 
-def timing(params, landmarks):
+def timing(params: 'SwarmParams', landmarks: np.ndarray) -> None:
     """No timings."""
     return None
 
 
-def overlay(params, landmarks, first) -> Overlay:
+def overlay(params: 'SwarmParams', landmarks: np.ndarray, first: np.ndarray) -> Overlay:
     """Robots coloured by cluster, nothing else."""
     return Overlay()

@@ -22,14 +22,19 @@ of the positions) [m^2], and the fraction of robots whose nearest neighbour is a
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import ConvexHull, cKDTree, QhullError
+from numpy.typing import ArrayLike
 
 from swarm_polar.core.angles import wrap
 from swarm_polar.core.fields import spec
-from swarm_polar.core.observation import Decision
+from swarm_polar.core.observation import Decision, Observation
 from swarm_polar.core.scene import Overlay
+
+if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
+    from swarm_polar.core.params import SwarmParams
 
 PAYLOAD = ()
 MEMORY = ()
@@ -45,12 +50,12 @@ class Parameters:
                                       'at least this far', 'm', lo=0.0, lo_open=True)
 
 
-def place_landmarks(params, draw) -> np.ndarray:
+def place_landmarks(params: 'SwarmParams', draw: np.random.Generator) -> np.ndarray:
     """No beacons: a (0, 2) array."""
     return np.zeros((0, 2))
 
 
-def decide(obs, memory, params) -> Decision:
+def decide(obs: Observation, memory: np.ndarray, params: 'SwarmParams') -> Decision:
     """Goal = away from the nearest robot in range, until it is dispersion_distance away."""
     near, _, seen = obs.neighbours.nearest_farthest()
     r = obs.neighbours.range_at(near)
@@ -81,7 +86,8 @@ def covered_area(positions: np.ndarray) -> float:
         return 0.0
 
 
-def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: ArrayLike,
+                 alive: np.ndarray, first: np.ndarray) -> list:
     """Smallest pairwise distance [m], covered area [m^2], fraction dispersed."""
     nearest = nearest_distances(positions)
     smallest = float(nearest.min()) if len(positions) > 1 else math.nan
@@ -89,11 +95,11 @@ def step_metrics(params, landmarks, time, positions, alive, first) -> list:
             float(np.mean(nearest >= params.dispersion_distance))]
 
 
-def timing(params, landmarks):
+def timing(params: 'SwarmParams', landmarks: np.ndarray) -> None:
     """No timings (the metrics say when the swarm is dispersed)."""
     return None
 
 
-def overlay(params, landmarks, first) -> Overlay:
+def overlay(params: 'SwarmParams', landmarks: np.ndarray, first: np.ndarray) -> Overlay:
     """Robots coloured by cluster, nothing else."""
     return Overlay()

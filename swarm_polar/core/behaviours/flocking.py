@@ -41,12 +41,17 @@ amplify along it.
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core import metrics, scene, trajectories
 from swarm_polar.core.fields import spec
-from swarm_polar.core.observation import Decision
+from swarm_polar.core.observation import Decision, Observation, SwarmState
+
+if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
+    from swarm_polar.core.params import SwarmParams
 
 PAYLOAD = ('rank', 'heading', 'v_ref', 'omega_ref')
 MEMORY = ('rank',)
@@ -71,12 +76,12 @@ class Parameters:
                              '(predecessor broadcast, or path) to the posture law')
 
 
-def path_centre(params) -> np.ndarray:
+def path_centre(params: 'SwarmParams') -> np.ndarray:
     """Centre (x, y) [m] of the flock's desired path: the workspace centre."""
     return np.array([0.5 * params.workspace, 0.5 * params.workspace])
 
 
-def desired_point(params, t) -> np.ndarray:
+def desired_point(params: 'SwarmParams', t: ArrayLike) -> np.ndarray:
     """World position (..., 2) [m] of the flock leader's desired point at time t [s]."""
     fx, fy = trajectories.position(params.trajectory, t, params.trajectory_radius,
                                    params.trajectory_omega)
@@ -84,14 +89,14 @@ def desired_point(params, t) -> np.ndarray:
     return np.stack([c[0] + fx, c[1] + fy], axis=-1)
 
 
-def place_landmarks(params, draw) -> np.ndarray:
+def place_landmarks(params: 'SwarmParams', draw: np.random.Generator) -> np.ndarray:
     """(1, 2): the start of the desired path (the beacon robots rank themselves by)."""
     sx, sy = trajectories.start(params.trajectory, params.trajectory_radius,
                                 params.trajectory_omega)
     return (path_centre(params) + [sx, sy])[None]
 
 
-def rank_from(obs):
+def rank_from(obs: Observation) -> np.ndarray:
     """Rank by distance to the trajectory start among the robots in range; 0 if no beacon."""
     rho_s = obs.landmark_range[..., 0]
     beta = obs.landmark_bearing[..., 0]
@@ -103,7 +108,7 @@ def rank_from(obs):
     return np.where(obs.landmark_valid[..., 0], rank, 0.0)
 
 
-def decide(obs, memory, params) -> Decision:
+def decide(obs: Observation, memory: np.ndarray, params: 'SwarmParams') -> Decision:
     """Leader tracks the path, follower i regulates to the anchor behind rank i - 1."""
     rank = memory[..., 0]
     if np.any(rank == 0.0):
@@ -168,7 +173,8 @@ def _feedforward(obs, params, leader, has_pred, pred_payload, rel, cos_sin):
     return (ux, uy), ref_v, ref_omega
 
 
-def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: ArrayLike,
+                 alive: np.ndarray, first: np.ndarray) -> list:
     """
     Mean |spacing error| along the chain [m] and the leader's distance to its desired point
     [m]; the chain is ranked by distance to the start beacon at the first positions (what the
@@ -190,7 +196,7 @@ class Tracker:
         self.first_ranks = None
         self.times, self.spacing, self.tracking = [], [], []
 
-    def ranks(self, state):
+    def ranks(self, state: SwarmState) -> np.ndarray:
         """(B, N) ranks: the robots' own (memory), or by distance to the start at first."""
         if state.memory is not None:
             return state.memory[..., MEMORY.index('rank')]
@@ -199,7 +205,7 @@ class Tracker:
                                          in zip(state.poses, self.start, strict=True)])
         return self.first_ranks
 
-    def update(self, state):
+    def update(self, state: SwarmState) -> None:
         """Record the errors at the state's time (once ranks are known)."""
         ranks = self.ranks(state)
         if not np.all(ranks > 0):
@@ -216,7 +222,7 @@ class Tracker:
         self.spacing.append(np.array(spacing))
         self.tracking.append(np.array(tracking))
 
-    def summary(self, settle_fraction=0.5):
+    def summary(self, settle_fraction: float = 0.5) -> list[dict]:
         """Per-swarm errors: final, and mean over the last (1 - settle_fraction) of the run."""
         if not self.times:
             return []
@@ -237,12 +243,12 @@ class Tracker:
         return out
 
 
-def timing(params, landmarks):
+def timing(params: 'SwarmParams', landmarks: np.ndarray) -> Tracker:
     """Spacing and tracking errors over the run."""
     return Tracker(params, landmarks)
 
 
-def overlay(params, landmarks, first) -> scene.Overlay:
+def overlay(params: 'SwarmParams', landmarks: np.ndarray, first: np.ndarray) -> scene.Overlay:
     """The desired path; the leader red, followers blue; the chain in rank order."""
     period = 2 * math.pi / params.trajectory_omega
     path = desired_point(params, np.linspace(0, period, 400))

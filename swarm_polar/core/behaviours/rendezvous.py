@@ -20,12 +20,17 @@ zone and the rendezvous time (every live robot inside at once).
 """
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarm_polar.core import metrics, scene
 from swarm_polar.core.fields import Point, spec
-from swarm_polar.core.observation import Decision
+from swarm_polar.core.observation import Decision, Observation, SwarmState
+
+if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
+    from swarm_polar.core.params import SwarmParams
 
 PAYLOAD = ()
 MEMORY = ()
@@ -44,21 +49,21 @@ class Parameters:
                                    'm', allowed='[x, y] or empty')
 
 
-def place_landmarks(params, draw) -> np.ndarray:
+def place_landmarks(params: 'SwarmParams', draw: np.random.Generator) -> np.ndarray:
     """(1, 2): `rendezvous_point`, or a point uniform in the workspace square."""
     if params.rendezvous_point:
         return np.array([params.rendezvous_point], dtype=float)
     return draw.uniform(0.0, params.workspace, size=2)[None]
 
 
-def gain(rho_i, rho_j):
+def gain(rho_i: ArrayLike, rho_j: ArrayLike) -> np.ndarray:
     """Variable gain K of eq. 10; 1 where both distances are zero."""
     top = np.maximum(rho_i, rho_j)
     safe = np.where(top > 0.0, top, 1.0)
     return np.where(top > 0.0, 1.0 + (rho_i - rho_j) / safe, 1.0)
 
 
-def decide(obs, memory, params) -> Decision:
+def decide(obs: Observation, memory: np.ndarray, params: 'SwarmParams') -> Decision:
     """Goal = rendezvous point; gain from the nearest (or farthest) robot in range."""
     rho_i = obs.landmark_range[..., 0]
     beta = obs.landmark_bearing[..., 0]
@@ -77,7 +82,8 @@ def decide(obs, memory, params) -> Decision:
         hold=~obs.landmark_valid[..., 0], payload=np.zeros(shape + (0,)), memory=memory)
 
 
-def step_metrics(params, landmarks, time, positions, alive, first) -> list:
+def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: ArrayLike,
+                 alive: np.ndarray, first: np.ndarray) -> list:
     """Mean distance to the rendezvous point [m] and the fraction inside the zone."""
     d = np.linalg.norm(positions - landmarks[0], axis=-1)
     return [float(d.mean()), float(np.mean(d <= params.zone_radius))]
@@ -95,7 +101,7 @@ class Tracker:
         self.all_in = np.full(b, np.nan)
         self.times, self.distances = [], []
 
-    def update(self, state):
+    def update(self, state: SwarmState) -> None:
         """Record distances to the rendezvous point at the state's time."""
         d = np.linalg.norm(state.poses[..., :2] - self.point[:, None, :], axis=-1)
         inside = d <= self.params.zone_radius
@@ -106,18 +112,18 @@ class Tracker:
         self.times.append(t)
         self.distances.append(d)
 
-    def summary(self):
+    def summary(self) -> list[dict]:
         """Per-swarm rendezvous timing."""
         return [metrics.arrival_summary(a, t)
                 for a, t in zip(self.arrival, self.all_in, strict=True)]
 
 
-def timing(params, landmarks):
+def timing(params: 'SwarmParams', landmarks: np.ndarray) -> Tracker:
     """Arrival times in the zone."""
     return Tracker(params, landmarks)
 
 
-def overlay(params, landmarks, first) -> scene.Overlay:
+def overlay(params: 'SwarmParams', landmarks: np.ndarray, first: np.ndarray) -> scene.Overlay:
     """The zone and the rendezvous point."""
     return scene.Overlay(shapes=(
         scene.Shape('zone', scene.circle(landmarks[0], params.zone_radius)),
