@@ -86,3 +86,12 @@ class ClockProbe:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.shutdown(context=self.ctx)
+
+
+def clock_reached(t, timeout=60.0):
+    """Whether the current domain's /clock reaches t [s] within timeout (a probe node)."""
+    probe = ClockProbe()
+    try:
+        return probe.wait_for(t, timeout=timeout)
+    finally:
+        probe.close()

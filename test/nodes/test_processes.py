@@ -12,7 +12,7 @@ import time
 import numpy as np
 import psutil
 import pytest
-from helpers import batch, ClockProbe, new_domain, reap, ROOT, spawn
+from helpers import batch, clock_reached, ClockProbe, new_domain, reap, ROOT, spawn
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
@@ -75,11 +75,7 @@ def test_a_run_whose_robots_all_died_ends_soon(ros_env):
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:
-        probe = ClockProbe()
-        try:
-            assert probe.wait_for(2.0), 'the run did not start'
-        finally:
-            probe.close()
+        assert clock_reached(2.0), 'the run did not start'
         children = _descendants(proc)
         [victim] = [c for c in children if 'robot_group' in ' '.join(c.cmdline())]
         start = time.monotonic()
@@ -159,11 +155,7 @@ def test_ctrl_c_stops_every_process_within_seconds(ros_env):
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     try:
-        probe = ClockProbe()
-        try:
-            assert probe.wait_for(2.0)
-        finally:
-            probe.close()
+        assert clock_reached(2.0)
         children = _descendants(proc)
         assert len(children) >= 4               # world + 3 robot processes
         start = time.monotonic()
@@ -184,11 +176,7 @@ def test_ctrl_c_in_realtime_writes_the_summary_of_the_steps_so_far(tmp_path, ros
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
     try:
-        probe = ClockProbe()
-        try:
-            assert probe.wait_for(2.0)
-        finally:
-            probe.close()
+        assert clock_reached(2.0)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=20)
         assert proc.returncode == 130, err[-2000:]
