@@ -88,6 +88,15 @@ class Readings:
         b = self.bearing_at(index)
         return r * np.cos(b), r * np.sin(b)
 
+    def within(self, limit: float) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+        """
+        The valid readings with range <= limit [m]: (owner, range (K,), bearing (K,)), owner a
+        tuple of index arrays into the leading axes (whose reading each one is).
+        """
+        *owner, m = np.nonzero(self.valid & (self.range <= limit))
+        index = (*owner, m)
+        return tuple(owner), self.range[index], self.bearing_all()[index]
+
     def points_all(self) -> tuple[np.ndarray, np.ndarray]:
         """Positions (x, y) [m, robot frame] of all readings, each (..., M)."""
         b = self.bearing_all()

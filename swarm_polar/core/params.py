@@ -63,6 +63,15 @@ class CommonParams(Validated):
     # Metrics.
     t_close: float = spec(1.0, 'cluster neighbourhood threshold T_close (eq. 12)', 'm',
                           lo=0.0, lo_open=True)
+    # Bodies and collision avoidance (not in the paper; docs/ARCHITECTURE.md, "Bodies").
+    body_radius: float = spec(0.0, "radius of a robot's disc body; 0: point robots (the "
+                              'paper), no contacts', 'm', lo=0.0)
+    avoidance: bool = spec(False, "collision avoidance: a barrier certificate on each robot's "
+                           'speed (core/avoidance.py)')
+    safety_margin: float = spec(0.05, 'avoidance keeps the surfaces at least this far apart',
+                                'm', lo=0.0)
+    avoidance_gain: float = spec(0.5, 'avoidance: the barrier may shrink by this fraction a '
+                                 'step (gamma)', '', lo=0.0, lo_open=True, hi=1.0)
 
 
 def _v_max(self):

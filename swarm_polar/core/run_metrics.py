@@ -1,21 +1,26 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The metrics of a run at one step: the common swarm metrics (core.metrics, eq. 12-14) followed
-by the behaviour's own (its METRICS and step_metrics). Both engines record these columns on
-/swarm/metrics and put them into the JSON summary's initial and final metrics.
+The metrics of a run at one step: the common swarm metrics (core.metrics, eq. 12-14), the
+behaviour's own (its METRICS and step_metrics), then the contacts between bodies
+(core.collisions). Both engines record these columns on /swarm/metrics; the JSON summary's
+initial and final metrics hold the first two groups, its timing the contact totals.
 """
 
 from typing import TYPE_CHECKING
 import numpy as np
 
 from swarm_polar.core import behaviours, metrics
+from swarm_polar.core.collisions import ContactLog
 
 if TYPE_CHECKING:   # the run parameters (core.params imports the behaviours)
     from swarm_polar.core.params import SwarmParams
 
 COMMON = {'time': 's', 'average_distance': 'm', 'main_aggregate_fraction': 'fraction',
           'ecs': 'robots', 'td': 'm (sum)', 'largest_cluster': 'robots', 'live_robots': 'robots'}
+
+
+CONTACTS = {'contacts': 'contacts', 'new_collisions': 'contacts', 'min_gap': 'm (gap)'}
 
 
 def step_columns(behaviour: str) -> list[str]:
@@ -25,7 +30,7 @@ def step_columns(behaviour: str) -> list[str]:
 
 def units(behaviour: str) -> dict[str, str]:
     """{column: unit} of the per-step metrics of a behaviour."""
-    return {**COMMON, **behaviours.get(behaviour).METRICS}
+    return {**COMMON, **behaviours.get(behaviour).METRICS, **CONTACTS}
 
 
 def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: np.ndarray,
@@ -45,6 +50,23 @@ def step_metrics(params: 'SwarmParams', landmarks: np.ndarray, time: float, posi
     row += behaviours.get(params.behaviour).step_metrics(params, landmarks, time, positions,
                                                          alive, first)
     return np.array(row, dtype=float)
+
+
+class StepMetrics:
+    """The rows of /swarm/metrics of one swarm, step after step (the contacts need the last)."""
+
+    def __init__(self, params: 'SwarmParams', landmarks: np.ndarray):
+        self.params, self.landmarks = params, landmarks
+        self.columns = step_columns(params.behaviour)
+        self.contacts = ContactLog(params.robots, params.body_radius, params.t_s)
+        self.first = None
+
+    def row(self, time: float, positions: np.ndarray, alive: np.ndarray) -> np.ndarray:
+        """The metrics of the positions (N, 2) [m] at sim time `time` [s]."""
+        if self.first is None:
+            self.first = np.array(positions, dtype=float)
+        row = step_metrics(self.params, self.landmarks, time, positions, alive, self.first)
+        return np.concatenate([row, self.contacts.update(positions)])
 
 
 def snapshot(params: 'SwarmParams', landmarks: np.ndarray, time: float, positions: np.ndarray,

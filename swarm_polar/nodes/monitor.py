@@ -21,11 +21,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar import graph
-from swarm_polar.core import behaviours
 from swarm_polar.core.timebase import step_time
 from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import make_executor
 from swarm_polar.sim import scenarios
+from swarm_polar.sim.batch import trackers_for
 
 PROGRESS_EVERY = 2.0   # seconds
 
@@ -75,7 +75,7 @@ class Monitor:
         if view is not None:
             from swarm_polar.recording.live import LiveView
             self.view = LiveView(params, view)
-        self.tracker = behaviours.get(params.behaviour).timing(params, self.landmarks[None])
+        self.trackers = trackers_for(params, self.landmarks[None])
 
     def on_event(self, msg):
         """Report started / failed / finished events."""
@@ -110,7 +110,7 @@ class Monitor:
         self.last_poses = data
         step = self.poses_seen
         self.poses_seen += 1
-        if self.tracker is None and self.view is None:
+        if not self.trackers and self.view is None:
             return
         try:
             self.state.poses = self.poses_wire.decode(data)[None]
@@ -118,8 +118,8 @@ class Monitor:
             self.say(f'spawn_swarm: malformed swarm/poses ignored: {err}')
             return
         self.state.time = step_time(step, self.params.t_s)
-        if self.tracker is not None:
-            self.tracker.update(self.state)
+        for tracker in self.trackers:
+            tracker.update(self.state)
         if self.view is not None:
             self.view.step(step, self.state.poses[0], self.state.alive[0])
 
@@ -137,8 +137,11 @@ class Monitor:
                 'wall_seconds': time.monotonic() - (self.started or time.monotonic())}
 
     def timing(self):
-        """Tracker summary of the run (empty when no tracker applies)."""
-        return self.tracker.summary()[0] if self.tracker is not None else {}
+        """The trackers' summary of the run (empty when no tracker applies)."""
+        out = {}
+        for tracker in self.trackers:
+            out.update(tracker.summary()[0])
+        return out
 
     def close(self, wait=True):
         """Finish the live view (with wait, the web viewer stays up until Ctrl-C)."""

@@ -23,9 +23,10 @@ reported; the state never becomes NaN.
 swarm/poses carries one (N, 3) table x, y, theta per step: the first is the initial state
 (t = 0), the k-th after k steps; the world waits for `observers` subscribers of it (the
 spawner's monitor, the recorder) before the first step, and never drops a message to them.
-swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected'
-and 'finished' events; the node exits 0 after 'finished', once its observers acknowledged
-everything (at most LINGER_MAX s later; see linger_over).
+swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected',
+'collision' (with bodies: the pairs that came into contact in a step) and 'finished' events;
+the node exits 0 after 'finished', once its observers acknowledged everything (at most
+LINGER_MAX s later; see linger_over).
 """
 
 import json
@@ -43,6 +44,7 @@ from std_msgs.msg import Float64MultiArray, String
 
 from swarm_polar import graph
 from swarm_polar.core import behaviours
+from swarm_polar.core.collisions import ContactLog
 from swarm_polar.core.params import SwarmParams, WorldParams
 from swarm_polar.core.timebase import step_stamp
 from swarm_polar.nodes import params as node_params
@@ -105,6 +107,7 @@ class WorldNode(Node):
         self.started_at = time.monotonic()
         self.run_started = None
         self.applied = np.zeros((n, 2))
+        self.contacts = ContactLog(n, p.body_radius, p.t_s) if p.body_radius > 0.0 else None
         self._create_topics(n)
         self.rab_wire = wire.table_encoder(graph.rab_columns(behaviour))
         self.compass_wire = wire.CompassEncoder()
@@ -295,6 +298,10 @@ class WorldNode(Node):
         self.world.advance(self.command[None, :, 0], self.command[None, :, 1],
                            self.next_payload[None])
         self.applied = self.world.last_command[0]
+        if self.contacts is not None:
+            self.contacts.update(self.poses[:, :2])
+            if self.contacts.last_new:   # a 'collision' event names the new contacts
+                self.event('collision', pairs=[list(pair) for pair in self.contacts.last_new])
         self.publish_state(commands=True)
         if self.step_index >= self.params.iterations:
             self.finish(ok=True)

@@ -41,8 +41,8 @@ class LiveView:
             self.url = f'http://localhost:{replay.WEB_PORT}/?url={uri}'
         else:
             self.rec.save(target, default_blueprint=layout)
-        self.landmarks = scenarios.landmarks(params, params.seed)
-        self.columns = run_metrics.step_columns(params.behaviour)
+        self.metrics = run_metrics.StepMetrics(params, scenarios.landmarks(params, params.seed))
+        self.columns = self.metrics.columns
         self.families = replay.families(params.behaviour)
         self.first = self.overlay = None
         self.last_logged = -np.inf
@@ -73,14 +73,18 @@ class LiveView:
         rec.set_time(replay.TIMELINE, duration=t)
         colours = replay.colours(p, self.overlay, poses[:, :2])
         colours[~alive] = replay.FAILED
-        rec.log('world/robots', rr.Points2D(poses[:, :2], colors=colours, radii=0.3))
+        links = replay.contact_links(p, poses[:, :2], colours)
+        rec.log('world/robots', rr.Points2D(poses[:, :2], colors=colours,
+                                            radii=replay.body_size(p)))
+        if p.body_radius > 0.0:
+            rec.log('world/contacts', rr.LineStrips2D(links, colors=replay.TOUCHING))
         rec.log('world/headings', rr.Arrows2D(
             origins=poses[:, :2], vectors=0.8 * np.column_stack([np.cos(poses[:, 2]),
                                                                  np.sin(poses[:, 2])]),
             colors=colours))
         if self.overlay.chain is not None:
             rec.log('world/chain', rr.LineStrips2D([poses[self.overlay.chain, :2]]))
-        row = run_metrics.step_metrics(p, self.landmarks, t, poses[:, :2], alive, self.first)
+        row = self.metrics.row(t, poses[:, :2], alive)   # contacts: since the last one logged
         for name, value in zip(self.columns, row, strict=True):
             if name != 'time':
                 rec.log(replay.metric_path(name, self.families[name]), rr.Scalars(value))

@@ -6,7 +6,8 @@ Replay a recorded run (either engine) in Rerun 0.41, on a `sim_time` timeline.
 Entities:
   world/robots      Points2D per step, coloured by role (the behaviour's overlay: flock
                     leader/followers) or by cluster, failed robots grey
-  world/headings    Arrows2D per step (0.8 m long)
+  world/headings    Arrows2D per step (0.8 m long); robots are drawn at their body's size
+  world/contacts    with bodies: a red segment per pair in contact per step (those robots red)
   world/trails      LineStrips2D, each robot's whole path (static)
   world/workspace   the workspace square (static)
   world/<shape>     what the behaviour draws (its overlay: the rendezvous zone, the flock's
@@ -23,7 +24,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from swarm_polar.core import behaviours, metrics, run_metrics, scene
+from swarm_polar.core import behaviours, collisions, metrics, run_metrics, scene
 from swarm_polar.core.errors import InputError
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.recording import mcap_io
@@ -32,6 +33,8 @@ from swarm_polar.sim import scenarios
 TIMELINE = 'sim_time'
 ROLE_COLOURS = np.array([[230, 60, 50], [60, 120, 230]], dtype=np.uint8)   # leader, follower
 FAILED = np.array([150, 150, 150], dtype=np.uint8)
+TOUCHING = np.array([230, 30, 30], dtype=np.uint8)   # robots in contact, and their links
+POINT_RADIUS = 0.3   # m: how a point robot (body_radius 0) is drawn
 PALETTE = np.array([[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40],
                     [148, 103, 189], [140, 86, 75], [227, 119, 194], [188, 189, 34],
                     [23, 190, 207]], dtype=np.uint8)
@@ -74,7 +77,8 @@ def load(path: str, progress: Callable | None = None) -> dict:
 
 FAMILIES = {'m': ('distance', 'distance [m]'), 'fraction': ('fraction', 'fraction of robots'),
             'robots': ('robots', 'robots'), 'm (sum)': ('total_distance', 'TD (eq. 14) [m]'),
-            'm^2': ('area', 'area [m^2]')}
+            'm^2': ('area', 'area [m^2]'), 'contacts': ('contacts', 'contacts (pairs)'),
+            'm (gap)': ('gap', 'smallest surface gap [m]')}
 
 
 def families(behaviour: str | None) -> dict[str, str]:
@@ -110,6 +114,23 @@ def _run_colours(run, overlay):
     for i, step in run['failed'].items():
         out[steps >= step, i] = FAILED
     return out
+
+
+def body_size(params: 'SwarmParams | None') -> float:
+    """The radius [m] a robot is drawn with: its body's, or POINT_RADIUS for point robots."""
+    if params is not None and params.body_radius > 0.0:
+        return params.body_radius
+    return POINT_RADIUS
+
+
+def contact_links(params: 'SwarmParams | None', positions: np.ndarray,
+                  colours: np.ndarray) -> list[np.ndarray]:
+    """The (2, 2) segments between robots in contact; their colours set to TOUCHING."""
+    if params is None or params.body_radius <= 0.0:
+        return []
+    pairs = collisions.contact_pairs(positions, params.body_radius)
+    colours[pairs.ravel()] = TOUCHING
+    return [positions[pair] for pair in pairs]
 
 
 def run_overlay(params: 'SwarmParams | None', first: np.ndarray) -> scene.Overlay:
@@ -177,9 +198,17 @@ def send(run: dict, rec: Any) -> None:
     index = [rr.TimeColumn(TIMELINE, duration=times)]
     xy = poses[..., :2].reshape(-1, 2)
     heading = poses[..., 2].reshape(-1)
-    colour = _run_colours(run, overlay).reshape(-1, 3)
+    colour = _run_colours(run, overlay)
+    links = [contact_links(params, frame[:, :2], colour[k]) for k, frame in enumerate(poses)]
+    colour = colour.reshape(-1, 3)
     rec.send_columns('world/robots', indexes=index, columns=rr.Points2D.columns(
-        positions=xy, colors=colour, radii=np.full(len(xy), 0.3)).partition([n] * t))
+        positions=xy, colors=colour, radii=np.full(len(xy), body_size(params))
+    ).partition([n] * t))
+    strips = [segment for step in links for segment in step]
+    if strips:
+        rec.send_columns('world/contacts', indexes=index, columns=rr.LineStrips2D.columns(
+            strips=strips, colors=np.tile(TOUCHING, (len(strips), 1))
+        ).partition([len(step) for step in links]))
     vectors = 0.8 * np.column_stack([np.cos(heading), np.sin(heading)])
     rec.send_columns('world/headings', indexes=index, columns=rr.Arrows2D.columns(
         origins=xy, vectors=vectors, colors=colour).partition([n] * t))

@@ -35,12 +35,11 @@ class StepRecorder:
     def __init__(self, writer, params, engine):
         self.writer = writer
         self.params = params
-        self.columns = run_metrics.step_columns(params.behaviour)
+        lms = scenarios.landmarks(params, params.seed)
+        self.metrics = run_metrics.StepMetrics(params, lms)
+        self.columns = self.metrics.columns
         self.names = [graph.robot_name(i) for i in range(params.robots)]
         self.tf = mcap_io.TfEncoder(self.names)
-        lms = scenarios.landmarks(params, params.seed)
-        self.landmarks = lms
-        self.first = None
         self.last = None
         writer.metadata('swarm_polar', {'engine': engine, 'version': __version__,
                                         'parameters': params.as_dict(),
@@ -48,11 +47,7 @@ class StepRecorder:
 
     def metrics_row(self, step: int, poses: np.ndarray, alive: np.ndarray) -> np.ndarray:
         """The metrics of one step (also kept as .last)."""
-        p = self.params
-        if self.first is None:
-            self.first = np.array(poses[:, :2], dtype=float)
-        self.last = run_metrics.step_metrics(p, self.landmarks, step_time(step, p.t_s),
-                                             poses[:, :2], alive, self.first)
+        self.last = self.metrics.row(step_time(step, self.params.t_s), poses[:, :2], alive)
         return self.last
 
     def write_step(self, step: int, poses: np.ndarray, alive: np.ndarray) -> None:

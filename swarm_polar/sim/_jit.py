@@ -6,8 +6,12 @@ The numba kernels behind swarm_polar.sim.kernels (imported only when they are fi
 Plain IEEE arithmetic in the order numpy uses (no fast-math, so no fused multiply-add).
 """
 
+import types
+
 import numba
 import numpy as np
+
+from swarm_polar.sim import contacts
 
 JIT = {'cache': True, 'nogil': True}
 CLEAR = 1e-12   # relative margin: squared ranges this far apart have distinct square roots
@@ -208,3 +212,11 @@ def first_with_grid(xy, radius, cell, alive, column, value, index, found):
                                 first = j
             found[k, i] = first < n
             index[k, i] = first if first < n else 0
+
+
+# The contact projection: contacts.project's own Python loops, compiled; project calls the
+# compiled _sweeps (the same function with the compiled one in its globals).
+_sweeps = numba.njit(**JIT)(contacts._sweeps)
+project = numba.njit(**JIT)(types.FunctionType(
+    contacts.project.__code__, {**contacts.project.__globals__, '_sweeps': _sweeps},
+    'project'))

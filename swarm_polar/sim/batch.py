@@ -8,7 +8,7 @@ import numpy as np
 
 from swarm_polar.sim import results
 from swarm_polar.sim.engine import BatchEngine
-from swarm_polar.core import behaviours
+from swarm_polar.core import behaviours, collisions
 from swarm_polar.sim.engine import Trace
 
 if TYPE_CHECKING:   # only for annotations
@@ -16,9 +16,15 @@ if TYPE_CHECKING:   # only for annotations
 
 
 def trackers_for(params: 'SwarmParams', landmarks: np.ndarray) -> list:
-    """The timing trackers of the run's behaviour (see core.behaviours): a list, maybe empty."""
+    """
+    The timing trackers of a run: its behaviour's (see core.behaviours) and, with bodies, the
+    contacts' (core.collisions); a list, maybe empty.
+    """
     tracker = behaviours.get(params.behaviour).timing(params, landmarks)
-    return [] if tracker is None else [tracker]
+    out = [] if tracker is None else [tracker]
+    if params.body_radius > 0.0:
+        out.append(collisions.Tracker(params, len(landmarks)))
+    return out
 
 
 def run_batch(params: 'SwarmParams', seeds: list[int] | None, progress: Callable | None = None,

@@ -118,3 +118,12 @@ def nearest_farthest(range_: np.ndarray,
     _jit().nearest_farthest(np.ascontiguousarray(range_), np.ascontiguousarray(valid), near,
                             far, seen)
     return near, far, seen
+
+
+def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
+            movable: np.ndarray, radius: float, side: float, tolerance: float, sweeps: int,
+            reach: float) -> tuple[int, int]:
+    """contacts.project, compiled (the same loops, the same bits)."""
+    return _jit().project(xy, np.ascontiguousarray(steps), int(first), bool(moved), pairs,
+                          movable, float(radius), float(side), float(tolerance), int(sweeps),
+                          float(reach))

@@ -12,6 +12,7 @@ import csv
 import math
 
 import numpy as np
+from scipy.spatial import cKDTree
 from numpy.typing import ArrayLike
 
 from swarm_polar.core import behaviours
@@ -30,12 +31,45 @@ def rng(seed: int, stream: int) -> np.random.Generator:
 
 
 def random_postures(params: 'SwarmParams', seed: int) -> np.ndarray:
-    """(N, 3) postures uniform in the workspace square, headings uniform in [-pi, pi)."""
+    """
+    (N, 3) postures uniform in the workspace square, headings uniform in [-pi, pi).
+
+    With bodies (body_radius R > 0) the centres are uniform in [R, W - R]^2 and a robot that
+    overlaps an earlier one is drawn again (from the same stream, in index order), so no two
+    bodies overlap.
+    """
     g = rng(seed, STREAM_POSTURES)
-    n, w = params.robots, params.workspace
-    xy = g.uniform(0.0, w, size=(n, 2))
+    n, w, r = params.robots, params.workspace, params.body_radius
+    xy = r + g.uniform(0.0, w - 2.0 * r, size=(n, 2)) if r > 0.0 else g.uniform(0.0, w, (n, 2))
     theta = g.uniform(-math.pi, math.pi, size=n)
+    if r > 0.0:
+        xy = _apart(xy, g, params)
     return np.column_stack([xy, theta])
+
+
+def _apart(xy, g, params, tries=1000):
+    """Redraw, in index order, every centre closer than 2R to an earlier one."""
+    r, w = params.body_radius, params.workspace
+    for _ in range(tries):
+        pair = first_overlap(xy, r)
+        if pair is None:
+            return xy
+        xy[pair[1]] = r + g.uniform(0.0, w - 2.0 * r, size=2)
+    msg = (f'cannot place {params.robots} bodies of radius {r} m apart in a {w} m workspace '
+           '(make it larger or the robots fewer)')
+    raise InputError(msg)
+
+
+def first_overlap(xy: ArrayLike, radius: float) -> tuple[int, int] | None:
+    """The first pair (i, j), i < j, of discs of this radius that overlap, or None."""
+    if radius <= 0.0 or len(xy) < 2:
+        return None
+    pairs = cKDTree(np.asarray(xy)).query_pairs(np.nextafter(2.0 * radius, 0.0),
+                                                output_type='ndarray')
+    if not len(pairs):
+        return None
+    first = np.lexsort((pairs[:, 0], pairs[:, 1]))[0]    # the smallest j, then i
+    return int(pairs[first, 0]), int(pairs[first, 1])
 
 
 def read_postures(path: str) -> np.ndarray:
@@ -89,6 +123,12 @@ def initial_postures(params: 'SwarmParams', seed: int) -> np.ndarray:
         if len(poses) != params.robots:
             msg = (f'{params.initial}: {len(poses)} robots in the file but robots = '
                    f'{params.robots} (set robots to match)')
+            raise InputError(msg)
+        pair = first_overlap(poses[:, :2], params.body_radius)
+        if pair is not None:
+            gap = np.linalg.norm(poses[pair[0], :2] - poses[pair[1], :2])
+            msg = (f'{params.initial}: robots {pair[0]} and {pair[1]} overlap (centres '
+                   f'{gap:.3g} m apart, less than 2 body_radius = {2 * params.body_radius} m)')
             raise InputError(msg)
         return poses
     return random_postures(params, seed)

@@ -85,6 +85,16 @@ class _GeometryReadings(Readings):
         b = np.arange(len(self.source))[:, None]
         return self.source[b, j]
 
+    def within(self, limit: float) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+        """As Readings.within, with the bearings of these readings only."""
+        b, i, m = np.nonzero(self.valid & (self.range <= limit))
+        return (b, i), self.range[b, i, m], self._bearings_of(b, i, m)
+
+    def _bearings_of(self, b, i, m):
+        dx, dy = self._pair_delta(b, i, m)
+        noise = None if self.noise is None else self.noise[b, i, m]
+        return self._bearing(dx, dy, self.theta[b, i], noise)
+
     def listed(self, b=0):
         """
         Swarm b's valid readings one after the other, robot by robot, in column order (what
@@ -140,10 +150,14 @@ class AllPairsReadings(_GeometryReadings):
         return index
 
     def _listed_pairs(self, b, i, m):
+        return *self._pair_delta(b, i, m), m
+
+    def _pair_delta(self, b, i, m):
+        """(x_j - x_i, y_j - y_i) of readings (b, i, m) (arrays, or swarm b and arrays)."""
         if self.dx is not None:
-            return self.dx[b][i, m], self.dy[b][i, m], m
-        x, y = self.xy[b, :, 0], self.xy[b, :, 1]
-        return x[m] - x[i], y[m] - y[i], m
+            return self.dx[b, i, m], self.dy[b, i, m]
+        x, y = self.xy[b, m, 0] - self.xy[b, i, 0], self.xy[b, m, 1] - self.xy[b, i, 1]
+        return x, y
 
     def nearest_farthest(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """As Readings.nearest_farthest, in one fused pass with the kernels."""
@@ -207,6 +221,25 @@ class KernelReadings(AllPairsReadings):
             self.selection = kernels.select(self.xy, self.radius, self.alive)
         return super().nearest_farthest()
 
+    def within(self, limit: float) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+        """As Readings.within; while the arrays are not built, from a cKDTree per swarm."""
+        if self._range is not None:
+            return super().within(limit)
+        reach = min(limit, self.radius)
+        found = []
+        for b, xy in enumerate(self.xy):
+            pairs = cKDTree(xy).query_pairs(reach * (1.0 + TREE_SLACK), output_type='ndarray')
+            i = np.concatenate([pairs[:, 0], pairs[:, 1]])
+            j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+            keep = self.alive[b, j]
+            found.append((np.full(keep.sum(), b), i[keep], j[keep]))
+        b, i, j = (np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
+        dx, dy = self._pair_delta(b, i, j)
+        range_ = distance(dx, dy)
+        near = range_ <= reach
+        b, i, j, range_ = b[near], i[near], j[near], range_[near]
+        return (b, i), range_, self._bearing(dx[near], dy[near], self.theta[b, i], None)
+
     def first_with(self, column: int, value: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """As Readings.first_with, in one fused pass while the arrays are not built."""
         if self._range is None:
@@ -239,6 +272,9 @@ class NeighbourListReadings(_GeometryReadings):
 
     def _listed_pairs(self, b, i, m):
         return self.dx[b][i, m], self.dy[b][i, m], self.neighbour[b][i, m]
+
+    def _pair_delta(self, b, i, m):
+        return self.dx[b, i, m], self.dy[b, i, m]
 
     def payload_all(self, column: int) -> np.ndarray:
         """Payload column of all readings (B, N, M)."""

@@ -11,7 +11,10 @@ commanded:
   1. the wheel limits (a robot cannot cheat physics: eq. 6 saturation, again);
   2. failed robots stand still;
   3. the exact zero-order-hold unicycle step over t_s (eq. 1);
-  4. payloads: a live robot's finite broadcast reaches its neighbours next step; a failed
+  4. with bodies (body_radius > 0), contacts: overlapping bodies pushed apart and back into
+     the workspace square, in sub-steps where bodies could otherwise pass through each other
+     (sim/contacts.py);
+  5. payloads: a live robot's finite broadcast reaches its neighbours next step; a failed
      robot, or a malformed or non-finite broadcast, broadcasts nothing (NaN).
 
 The batch engine (engine.py) computes the commands with `robot_step` for all robots at once;
@@ -26,7 +29,7 @@ from numpy.typing import ArrayLike
 from swarm_polar.core import behaviours, kinematics
 from swarm_polar.core.errors import ParameterError
 from swarm_polar.core.timebase import step_time
-from swarm_polar.sim import scenarios
+from swarm_polar.sim import contacts, scenarios
 from swarm_polar.sim.sensing import SensingModel
 from swarm_polar.core.observation import Observation
 
@@ -44,7 +47,7 @@ def world_limits(v: np.ndarray, omega: np.ndarray,
 def step(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
          payload: np.ndarray, params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
-    One step of physics for B swarms of N robots (the module docstring's steps 1-4).
+    One step of physics for B swarms of N robots (the module docstring's steps 1-5).
 
     :param poses: (B, N, 3) [m, m, rad]
     :param alive: (B, N) bool
@@ -56,7 +59,11 @@ def step(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
     v, omega = world_limits(v, omega, params)
     v = np.where(alive, v, 0.0)
     omega = np.where(alive, omega, 0.0)
-    poses = kinematics.integrate(poses, v, omega, params.t_s)
+    if params.body_radius > 0.0:
+        poses = contacts.move(poses, alive, v, omega, params.t_s, params.body_radius,
+                              params.workspace)
+    else:
+        poses = kinematics.integrate(poses, v, omega, params.t_s)
     heard = alive[..., None] & np.isfinite(payload).all(axis=-1, keepdims=True)
     return poses, np.where(heard, payload, np.nan), np.stack([v, omega], axis=-1)
 

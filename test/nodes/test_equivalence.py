@@ -15,7 +15,8 @@ CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yam
          ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
          ('flocking_lemniscate.yaml', 3), ('rendezvous.yaml', 1), ('rendezvous.yaml', 3),
          ('flocking_lemniscate.yaml --set feedforward=true', 3), ('dispersion.yaml', 1),
-         ('dispersion.yaml', 3), ('rendezvous.yaml --set rendezvous_point=41,37', 3)]
+         ('dispersion.yaml', 3), ('rendezvous.yaml --set rendezvous_point=41,37', 3),
+         ('aggregation_bodies.yaml --set avoidance=true', 3), ('rendezvous_bodies.yaml', 1)]
 
 
 @pytest.mark.parametrize('config, processes', CASES)
@@ -26,6 +27,10 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
         for key in ('rendezvous_time', 'arrival_spread'):
             assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]
     assert ros['runs'][0]['landmarks'] == ref['runs'][0]['landmarks']
+    if 'bodies' in config:   # the contacts both engines measured
+        for key in ('collisions', 'collisions_per_robot', 'contact_time_per_robot'):
+            assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]
+        assert (ref['runs'][0]['timing']['collisions'] > 0) == ('avoidance=true' not in extra)
     if 'rendezvous_point=41,37' in extra:
         assert ros['runs'][0]['landmarks'] == [[41.0, 37.0]]
         final = np.array(ros['runs'][0]['final_postures'])[:, :2]

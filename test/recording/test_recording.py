@@ -97,13 +97,11 @@ def test_recorded_metrics_equal_metrics_recomputed_from_recorded_poses(recorded)
     for topic, _, msg in reader.messages(topics=['/swarm/poses', '/swarm/metrics']):
         data = np.asarray(msg.data)
         (poses if topic == '/swarm/poses' else rows).append(data)
-    landmarks = scenarios.landmarks(params, params.seed)
-    first = poses[0].reshape(-1, 3)[:, :2]
-    for k in (0, 1, STEPS // 2, STEPS):
-        p = poses[k].reshape(-1, 3)
-        expected = run_metrics.step_metrics(params, landmarks, rows[k][0], p[:, :2],
-                                            np.ones(8, bool), first)
-        np.testing.assert_allclose(rows[k], expected, rtol=1e-12)
+    recomputed = run_metrics.StepMetrics(params, scenarios.landmarks(params, params.seed))
+    assert len(rows) == len(poses) == STEPS + 1
+    for k, (row, p) in enumerate(zip(rows, poses, strict=True)):
+        expected = recomputed.row(row[0], p.reshape(-1, 3)[:, :2], np.ones(8, bool))
+        np.testing.assert_allclose(row, expected, rtol=1e-12, err_msg=f'step {k}')
     column = run_metrics.step_columns('rendezvous').index('mean_distance_to_point')
     assert rows[-1][column] < rows[0][column]
 

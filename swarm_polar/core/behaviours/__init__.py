@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING
 from types import ModuleType
 import numpy as np
 
-from swarm_polar.core import control, kinematics
+from swarm_polar.core import avoidance, control, kinematics
 from swarm_polar.core.behaviours import aggregation, dispersion, flocking, rendezvous
 from swarm_polar.core.errors import ParameterError
 from swarm_polar.core.observation import Observation
@@ -61,7 +61,8 @@ def initial_memory(name: str, shape: tuple) -> np.ndarray:
 def robot_step(obs: Observation, memory: np.ndarray,
                params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """
-    One control iteration of a robot: behaviour, posture law (eq. 5/11), wheel limits (eq. 6).
+    One control iteration of a robot: behaviour, posture law (eq. 5/11), collision avoidance
+    (if on: core/avoidance.py), wheel limits (eq. 6).
 
     :param obs: what the robot(s) sensed this step (core.observation.Observation)
     :param memory: (..., K) behaviour state from the previous step
@@ -77,6 +78,8 @@ def robot_step(obs: Observation, memory: np.ndarray,
         params.eps, gain=decision.gain)
     v = np.where(decision.hold, 0.0, v)
     omega = np.where(decision.hold, 0.0, omega)
+    if params.avoidance:
+        v = avoidance.safe_speed(v, omega, obs.neighbours, params)
     v, omega = kinematics.saturate(v, omega, params.wheel_radius, params.wheel_base,
                                    params.wheel_max)
     return v, omega, decision.payload, decision.memory

@@ -1,0 +1,156 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""Bodies: contacts in the world step, placement, contact metrics, collision avoidance."""
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.spatial.distance import pdist
+
+from swarm_polar.core import collisions
+from swarm_polar.core.errors import InputError
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.sim import contacts, kernels, scenarios
+from swarm_polar.sim.batch import run_batch
+from swarm_polar.sim.engine import BatchEngine
+from swarm_polar.sim.world import World
+
+R = 0.06
+
+
+def _head_on(distance, v, avoidance=False, steps=60):
+    """Two robots on the line y = 40 facing each other, `distance` [m] apart."""
+    p = SwarmParams(behaviour='rendezvous', robots=2, iterations=steps, body_radius=R,
+                    rendezvous_point=(40.0, 40.0), avoidance=avoidance, sensing_radius=30.0)
+    initial = np.array([[40.0 - distance / 2, 40.0, 0.0], [40.0 + distance / 2, 40.0, math.pi]])
+    return p, initial
+
+
+def test_driven_head_on_they_first_touch_at_the_predicted_step():
+    distance, v = 5.03, 0.5
+    p, initial = _head_on(distance, v)
+    world = World(p, initial=initial)
+    log = collisions.ContactLog(2, R, p.t_s)
+    first = None
+    for _ in range(40):
+        world.advance(np.full((1, 2), v), np.zeros((1, 2)), np.zeros((1, 2, 0)))
+        contacts_now, new, _ = log.update(world.poses[0, :, :2])
+        if new and first is None:
+            first = world.step_index
+    # each step closes the gap by 2 v t_s; contact when it is within TOUCH R
+    predicted = math.ceil((distance - (2 + collisions.TOUCH) * R) / (2 * v * p.t_s))
+    assert first == predicted
+    gap = np.linalg.norm(world.poses[0, 0, :2] - world.poses[0, 1, :2]) - 2 * R
+    assert -contacts.TOLERANCE * R <= gap <= 1e-9       # pushed apart, still touching
+    assert log.summary()['collisions'] == 1
+
+
+def test_with_avoidance_the_gap_never_falls_below_the_margin():
+    p, initial = _head_on(5.03, 0.5, avoidance=True, steps=400)
+    engine = BatchEngine(p, initial=initial)
+    gaps = []
+    for _ in range(p.iterations):
+        engine.step()
+        gaps.append(collisions.smallest_gap(engine.poses[0, :, :2], R))
+    assert min(gaps) >= p.safety_margin - 1e-9
+    assert min(gaps) <= p.safety_margin + 0.05          # they did come close: it was tested
+    free = BatchEngine(p.replace(avoidance=False), initial=initial)
+    free.run()
+    assert collisions.smallest_gap(free.poses[0, :, :2], R) < p.safety_margin
+
+
+def _overlap_and_wall(poses, p):
+    xy = poses[..., :2]
+    overlap = max(2 * R - pdist(swarm).min() for swarm in xy)
+    wall = max(float((R - xy).max()), float((xy - (p.workspace - R)).max()))
+    return overlap, wall
+
+
+def test_fifty_robots_rendezvous_without_overlap_and_avoidance_cuts_collisions():
+    p = SwarmParams(behaviour='rendezvous', robots=50, iterations=500, body_radius=R,
+                    workspace=30.0)
+    engine = BatchEngine(p, seeds=[0, 1])
+    worst = (-np.inf, -np.inf)
+    for _ in range(p.iterations):
+        engine.step()
+        worst = np.maximum(worst, _overlap_and_wall(engine.poses, p))
+    assert worst[0] <= contacts.TOLERANCE * R + 1e-12 and worst[1] <= 1e-12
+    assert worst[0] > 0.0                                  # they were pressed together
+    plain, _, _, _ = run_batch(p, [0, 1])
+    safe, _, _, _ = run_batch(p.replace(avoidance=True), [0, 1])
+    hits = [doc['summary']['timing.collisions']['mean'] for doc in (plain, safe)]
+    assert hits[0] >= 10 * max(hits[1], 1)
+    assert safe['summary']['timing.arrived_fraction']['mean'] > 0.8
+
+
+def test_the_compiled_projection_equals_the_python_loops(monkeypatch):
+    p = SwarmParams(behaviour='aggregation', robots=40, iterations=150, body_radius=R,
+                    workspace=8.0)
+    finals = []
+    for available in (True, False):
+        monkeypatch.setattr(kernels, 'AVAILABLE', available)
+        engine = BatchEngine(p, seeds=[3, 4])
+        engine.run(failures={50: [1, 2]})
+        finals.append(engine.poses.copy())
+    assert np.array_equal(finals[0], finals[1])
+
+
+def test_a_swarm_steps_the_same_alone_or_in_a_batch():
+    p = SwarmParams(behaviour='aggregation', robots=30, iterations=200, body_radius=R,
+                    workspace=6.0, avoidance=True)
+    batch = BatchEngine(p, seeds=[0, 1, 2])
+    batch.run()
+    alone = BatchEngine(p, seeds=[1])
+    alone.run()
+    assert np.array_equal(batch.poses[1], alone.poses[0])
+
+
+def test_random_placement_with_bodies_never_overlaps():
+    p = SwarmParams(robots=150, workspace=4.0, body_radius=0.1)    # 29% of the area covered
+    xy = scenarios.initial_postures(p, 5)[:, :2]
+    assert pdist(xy).min() >= 0.2 and xy.min() >= 0.1 and xy.max() <= 3.9
+    with pytest.raises(InputError, match='cannot place 150 bodies'):
+        scenarios.initial_postures(p.replace(workspace=2.0), 5)
+    # point robots: the paper's draws, unchanged
+    assert np.array_equal(scenarios.initial_postures(p.replace(body_radius=0.0), 5),
+                          scenarios.random_postures(SwarmParams(robots=150, workspace=4.0), 5))
+
+
+def test_overlapping_start_postures_are_refused_naming_the_pair(tmp_path):
+    path = tmp_path / 'start.csv'
+    scenarios.write_postures(path, [[0.0, 0.0, 0.0], [5.0, 5.0, 0.0], [5.05, 5.0, 1.0]])
+    r = subprocess.run([sys.executable, '-m', 'swarm_polar', 'sim', '--robots', '3',
+                        '--initial', str(path), '--set', 'body_radius=0.06'],
+                       capture_output=True, text=True)
+    assert r.returncode == 2
+    assert r.stderr.strip().splitlines() == [
+        f'swarm-polar: error: {path}: robots 1 and 2 overlap (centres 0.05 m apart, less than '
+        '2 body_radius = 0.12 m)']
+
+
+@pytest.mark.parametrize('option, message', [
+    ('body_radius=-0.1', "'body_radius': -0.1 is out of range"),
+    ('body_radius=nan', "'body_radius': NaN is not allowed"),
+    ('safety_margin=-0.01', "'safety_margin': -0.01 is out of range"),
+    ('avoidance_gain=0', "'avoidance_gain': 0.0 is out of range"),
+])
+def test_bad_body_parameters_are_one_line_errors(option, message):
+    r = subprocess.run([sys.executable, '-m', 'swarm_polar', 'sim', '--robots', '3',
+                        '--set', option], capture_output=True, text=True)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert message in r.stderr and 'Traceback' not in r.stderr
+
+
+def test_contact_metrics_reach_the_summary_and_the_table():
+    p = SwarmParams(behaviour='aggregation', robots=20, iterations=300, body_radius=R,
+                    workspace=5.0)
+    doc, _, _, _ = run_batch(p, [0])
+    timing = doc['runs'][0]['timing']
+    assert timing['collisions'] > 0 and len(timing['collisions_per_robot']) == 20
+    assert sum(timing['collisions_per_robot']) == 2 * timing['collisions']
+    assert 0 < timing['contact_time_mean'] <= timing['contact_time_max'] <= 300 * p.t_s
+    points, _, _, _ = run_batch(p.replace(body_radius=0.0), [0])
+    assert 'collisions' not in points['runs'][0]['timing']
