@@ -26,11 +26,11 @@ from swarm_polar.sim.engine import BatchEngine
 TARGETS = {100: 1_000_000, 1000: 500_000, 10000: 300_000}
 
 
-def case(behaviour, n, seeds, radius, iterations, chunk=250):
+def case(behaviour, n, seeds, radius, iterations, chunk=250, **extra):
     """Run one case; returns (robot-steps/s overall, list of (step, robot-steps/s) chunks)."""
     workspace = 80.0 * math.sqrt(max(n, 100) / 100.0)
     p = SwarmParams(behaviour=behaviour, robots=n, iterations=iterations,
-                    sensing_radius=radius, workspace=workspace)
+                    sensing_radius=radius, workspace=workspace, **extra)
     engine = BatchEngine(p, seeds=list(range(seeds)))
     chunks = []
     start = time.perf_counter()
@@ -51,6 +51,8 @@ def main():
     parser.add_argument('--quick', action='store_true', help='200 iterations per case')
     parser.add_argument('--only', type=int, metavar='N', help='only the cases with N robots')
     parser.add_argument('--repeat', type=int, default=3, help='runs per case (median)')
+    parser.add_argument('--bodies', action='store_true',
+                        help='only the bodies rows: point robots, bodies, bodies + avoidance')
     args = parser.parse_args()
     if kernels.AVAILABLE:     # load the compiled kernels before anything is timed
         kernels.select(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool))
@@ -60,6 +62,8 @@ def main():
     iterations = 200 if args.quick else args.iterations
     print(describe())
     print(f'iterations per run: {iterations}')
+    if args.bodies:
+        return bodies(iterations, args.repeat)
     rows = [('aggregation', 100, 32, 20.0), ('rendezvous', 100, 32, 20.0),
             ('flocking', 100, 32, math.inf),
             ('aggregation', 1000, 1, 5.0), ('rendezvous', 1000, 1, 5.0),
@@ -85,6 +89,29 @@ def main():
             print(f'{"  numpy only":<33}{slow:>16,.0f}   (kernels x{rate / slow:.2f})',
                   flush=True)
     print('all targets met' if ok else 'some targets NOT met')
+    return 0
+
+
+BODY_TARGETS = {100: (0.30, 0.15), 1000: (0.20, 0.10)}   # of the point robots' throughput
+
+
+def bodies(iterations, repeat):
+    """Bodies on and off, and with avoidance, in the same run: the ratios to point robots."""
+    body = {'body_radius': 0.06}
+    print(f"{'case':<40}{'robot-steps/s':>16}{'of points':>11}{'target':>8}")
+    for behaviour, n, seeds, radius in (('aggregation', 100, 32, 20.0),
+                                        ('rendezvous', 100, 32, 20.0),
+                                        ('aggregation', 1000, 1, 5.0)):
+        rates = {}
+        for label, extra in (('points', {}), ('bodies', body),
+                             ('bodies + avoidance', dict(body, avoidance=True))):
+            rates[label] = sorted(case(behaviour, n, seeds, radius, iterations, **extra)[0]
+                                  for _ in range(repeat))[repeat // 2]
+            share = rates[label] / rates['points']
+            goal = {'points': '', 'bodies': BODY_TARGETS[n][0],
+                    'bodies + avoidance': BODY_TARGETS[n][1]}[label]
+            print(f'{behaviour + f" N = {n} x {seeds}, " + label:<40}{rates[label]:>16,.0f}'
+                  f'{share:>11.0%}{goal if goal == "" else f"{goal:.0%}":>8}', flush=True)
     return 0
 
 

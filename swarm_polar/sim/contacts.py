@@ -108,13 +108,18 @@ def _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start):
     return 2
 
 
-def substeps(v: np.ndarray, t_s: float, radius: float) -> np.ndarray:
+def substeps(step: np.ndarray, pairs: np.ndarray, radius: float) -> int:
     """
-    (B,) sub-steps of each swarm: ceil(2 max|v| t_s / R), at least 1, so that no two bodies
-    close more than R between two projections (they cannot pass through each other).
+    Sub-steps of one swarm: ceil(largest relative displacement of a candidate pair in the
+    step / R), at least 1, so that no two bodies close more than R between two projections
+    (they cannot pass through each other).
+
+    :param step: (N, 2) each robot's displacement of the free motion over the whole step [m]
     """
-    fastest = np.abs(v).max(axis=-1) if v.shape[-1] else np.zeros(len(v))
-    return np.maximum(1, np.ceil(2.0 * fastest * t_s / radius)).astype(int)
+    if not len(pairs):
+        return 1
+    closing = step[pairs[:, 0]] - step[pairs[:, 1]]
+    return max(1, math.ceil(float(np.hypot(closing[:, 0], closing[:, 1]).max()) / radius))
 
 
 def free_motion(poses: np.ndarray, v: np.ndarray, omega: np.ndarray, dt: float,
@@ -138,34 +143,37 @@ def move(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
          t_s: float, radius: float, side: float) -> np.ndarray:
     """
     One step of B swarms of bodies: the exact unicycle motion (eq. 1) with the contacts, in
-    `substeps` equal sub-steps each followed by the projection; the count comes from each
-    swarm's own commands, so a swarm steps the same alone or in a batch.
+    `substeps` equal sub-steps each followed by the projection. The count comes from each
+    swarm's own pairs and commands, so a swarm steps the same alone or in a batch.
 
     :param poses: (B, N, 3) [m, m, rad]; v, omega: (B, N) the commands to apply
     :returns: (B, N, 3) postures without overlap beyond TOLERANCE R
     """
     out = poses.copy()
-    counts = substeps(v, t_s, radius)
+    whole = free_motion(poses, v, omega, t_s, 1)[0][:, 0]            # (B, N, 2)
+    travel = 2.0 * np.abs(v).max(axis=-1, initial=0.0) * t_s          # what a step can close
+    pairs = [candidate_pairs(poses[b, :, :2], radius, travel[b]) for b in range(len(poses))]
+    counts = np.array([substeps(whole[b], pairs[b], radius) for b in range(len(poses))])
     for count in np.unique(counts):
         rows = np.flatnonzero(counts == count)
         steps, out[rows, :, 2] = free_motion(poses[rows], v[rows], omega[rows],
                                              t_s / count, int(count))
         for k, b in enumerate(rows):
-            travel = 2.0 * float(np.abs(v[b]).max(initial=0.0)) * t_s
-            out[b, :, :2] = _run(poses[b, :, :2], steps[k], alive[b], radius, side, travel)
+            out[b, :, :2] = _run(poses[b, :, :2], steps[k], alive[b], radius, side,
+                                 travel[b], pairs[b])
     return out
 
 
-def _run(xy, steps, alive, radius, side, travel):
+def _run(xy, steps, alive, radius, side, travel, pairs):
     """One swarm's sub-steps, searching the candidate pairs again when robots moved far."""
     run = kernels.project if kernels.AVAILABLE else project
     xy, movable = np.array(xy), np.ascontiguousarray(alive)
     first, moved = 0, False
     for _ in range(SEARCHES):
-        pairs = candidate_pairs(xy, radius, travel)   # reach what the step can bring closer
         status, first = run(xy, steps, first, moved, pairs, movable, radius, side,
                             TOLERANCE * radius, MAX_SWEEPS, 0.5 * REACH * radius + travel)
         if status != 1:
             break
         moved = True
+        pairs = candidate_pairs(xy, radius, travel)
     return xy

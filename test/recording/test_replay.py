@@ -73,3 +73,25 @@ def test_the_live_view_logs_first_last_and_at_most_its_rate(tmp_path, monkeypatc
     assert 6 <= seen['/world/robots'] == view.logged <= 10
     assert seen['/metrics/fraction/in_zone_fraction'] == view.logged
     assert seen['/world/zone'] == 1
+
+
+def test_bodies_are_drawn_at_their_size_with_contacts_highlighted(tmp_path):
+    import rerun.chunk as rrc
+    p = SwarmParams(behaviour='aggregation', robots=12, iterations=120, workspace=3.0,
+                    body_radius=0.06)
+    engine = BatchEngine(p)
+    trace, _ = engine.run(trace_every=1)
+    _, poses, commands = trace.arrays()
+    write_batch_run(tmp_path / 'run.mcap', p, (range(len(poses)), poses[:, 0], commands[:, 0]),
+                    engine.failed_at[0])
+    replay.replay(str(tmp_path / 'run.mcap'), save=str(tmp_path / 'run.rrd'))
+    seen = _entities(tmp_path / 'run.rrd')
+    assert seen['/world/contacts'] == 121 and seen['/metrics/contacts/contacts'] == 121
+    assert seen['/metrics/gap/min_gap'] == 121
+    radii = set()
+    for chunk in rrc.RrdReader(str(tmp_path / 'run.rrd')).store().stream().to_chunks():
+        if chunk.entity_path == '/world/robots':
+            batch = chunk.to_record_batch()
+            column = next(n for n in batch.schema.names if 'radii' in n)
+            radii |= {r for row in batch.column(column).to_pylist() for r in row}
+    assert radii and all(r == pytest.approx(0.06) for r in radii)   # stored as float32
