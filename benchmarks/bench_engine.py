@@ -3,7 +3,7 @@
 """
 Batch engine throughput: robot-steps per second over whole runs.
 
-Cases (issue 2): N = 100 with 32 seeds batched (all pairs), N = 1000 and N = 10,000 with a 5 m
+Cases: N = 100 with 32 seeds batched (all pairs), N = 1000 and N = 10,000 with a 5 m
 sensing radius (cKDTree); for N > 100 the workspace grows to keep 100 robots per 80 x 80 m.
 Run: .venv/bin/python benchmarks/bench_engine.py [--iterations 2000] [--quick] [--only N]
 The all-pairs cases also run with the numba kernels switched off (numpy only), in the same run,
