@@ -16,8 +16,6 @@ import math
 import sys
 import time
 
-import numpy as np
-
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.machine import describe
 from swarm_polar.sim import kernels
@@ -54,11 +52,7 @@ def main():
     parser.add_argument('--bodies', action='store_true',
                         help='only the bodies rows: point robots, bodies, bodies + avoidance')
     args = parser.parse_args()
-    if kernels.AVAILABLE:     # load the compiled kernels before anything is timed
-        kernels.select(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool))
-        kernels.dense_sensing(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool))
-        kernels.first_with(np.zeros((1, 2, 2)), 1.0, np.ones((1, 2), dtype=bool),
-                           np.zeros((1, 2)), np.zeros((1, 2)))
+    kernels.load()     # the compiled kernels, before anything is timed
     iterations = 200 if args.quick else args.iterations
     print(describe())
     print(f'iterations per run: {iterations}')

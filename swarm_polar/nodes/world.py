@@ -51,6 +51,7 @@ from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.nodes.stepping import STRATEGIES
+from swarm_polar.sim import kernels
 from swarm_polar.sim.world import World
 
 LINGER_MAX = 10.0   # s the world waits after the run for its subscribers' acknowledgements
@@ -90,6 +91,8 @@ class WorldNode(Node):
         self.params = p = node_params.declare(self, SwarmParams)
         self.world_params = node_params.declare(self, WorldParams)
         self.world = World(p)
+        if p.body_radius > 0.0 or kernels.worth(1, p.robots):
+            kernels.load()   # before the robots wait on a step (kernels.load)
         self.stepping = STRATEGIES[self.world_params.mode](self, self.world_params)
         n, behaviour = p.robots, behaviours.get(p.behaviour)
         self.n_payload = len(behaviour.PAYLOAD)

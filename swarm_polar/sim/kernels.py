@@ -59,6 +59,23 @@ def dense_sensing(xy: np.ndarray, radius: float,
     return range_, valid, (near, far, seen)
 
 
+def load() -> None:
+    """
+    Compile every kernel now (or load it from numba's cache: ~0.5 s a process; a fresh
+    checkout compiles for a few seconds), so that no later step pays for it. The ROS world calls
+    this before it waits for robots: a world stalled in its first step would let the robots'
+    sensing go stale.
+    """
+    if not AVAILABLE:
+        return
+    alive, xy, zeros = np.ones((1, 2), dtype=bool), np.zeros((1, 2, 2)), np.zeros((1, 2))
+    select(xy, 1.0, alive)
+    dense_sensing(xy, 1.0, alive)
+    first_with(xy, 1.0, alive, zeros, zeros)
+    project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
+            np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
+
+
 def _gridded(radius, n):
     """Whether to search cell lists (finite radius, large swarm) rather than all pairs."""
     return math.isfinite(radius) and n > ALL_PAIRS_MAX
