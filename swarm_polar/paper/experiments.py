@@ -56,6 +56,9 @@ class Plan:
     scale_budget: float
     ros_seeds: tuple
     ros_iterations: int
+    body_sizes: tuple = (10, 50, 100)
+    body_iterations: int = 2000
+    body_seeds: tuple = tuple(range(8))
 
     def describe(self):
         """Plain dict for the report and run.json."""
@@ -76,7 +79,8 @@ def make_plan(seeds=20, quick=False):
             noise_levels={'range_noise': (0.0, 0.5), 'bearing_noise': (0.0, 0.1),
                           'dropout': (0.0, 0.3)},
             scale_sizes=(100, 300), scale_iterations=50, scale_budget=10.0,
-            ros_seeds=(0,), ros_iterations=300)
+            ros_seeds=(0,), ros_iterations=300, body_sizes=(10,), body_iterations=300,
+            body_seeds=s[:2])
     s = tuple(range(seeds))
     return Plan(
         quick=False, seeds=s, sizes=tuple(range(5, 101, 5)), iterations=2000,
@@ -88,7 +92,7 @@ def make_plan(seeds=20, quick=False):
         noise_levels={'range_noise': (0.0, 0.1, 0.5, 1.0),
                       'bearing_noise': (0.0, 0.05, 0.1, 0.2), 'dropout': (0.0, 0.1, 0.3, 0.5)},
         scale_sizes=(100, 300, 1000, 3000, 10000), scale_iterations=2000, scale_budget=60.0,
-        ros_seeds=s[:3], ros_iterations=2000)
+        ros_seeds=s[:3], ros_iterations=2000, body_seeds=s[:8])
 
 
 def base_params(behaviour, robots, iterations, **changes):
@@ -392,3 +396,46 @@ def read_table(path):
                 parsed[key] = text
         out.append(parsed)
     return out
+
+
+BODY_RADIUS = 0.06   # m, config/*_bodies.yaml
+BODY_VARIANTS = {'points': {}, 'bodies': {'body_radius': BODY_RADIUS},
+                 'bodies + avoidance': {'body_radius': BODY_RADIUS, 'avoidance': True}}
+BODY_BEHAVIOURS = ('aggregation', 'rendezvous', 'flocking', 'dispersion')
+
+
+def _body_params(behaviour, n, plan, variant):
+    """The study's set-up: the paper's for three behaviours, dispersion's crowded start."""
+    extra = dict(BODY_VARIANTS[variant])
+    if behaviour == 'dispersion':   # config/dispersion.yaml's density: 20 robots in 5 x 5 m
+        extra.update(workspace=5.0 * math.sqrt(n / 20.0), sensing_radius=4.0)
+    return base_params(behaviour, n, plan.body_iterations, **extra)
+
+
+def bodies(plan, progress):
+    """Every behaviour with point robots, with bodies, and with bodies and avoidance."""
+    rows = []
+    for behaviour in BODY_BEHAVIOURS:
+        for n in plan.body_sizes:
+            for variant in BODY_VARIANTS:
+                progress.stage(f'bodies: {behaviour} N = {n} ({variant})')
+                p = _body_params(behaviour, n, plan, variant)
+                doc, _, _, _ = run_batch(p, plan.body_seeds,
+                                         progress=progress.runner(f'{behaviour} N={n}'))
+                for run in doc['runs']:
+                    rows.append(_body_row(behaviour, n, variant, run))
+    return {'bodies': rows}
+
+
+def _body_row(behaviour, n, variant, run):
+    """One seed's row: contacts per robot-minute and the behaviour's own measures."""
+    final, timing = run['final'], run['timing']
+    return {'behaviour': behaviour, 'robots': n, 'variant': variant, 'seed': run['seed'],
+            'collisions_per_robot_minute': timing.get('collisions_per_robot_minute', 0.0),
+            'average_distance': final['average_distance'],
+            'largest_cluster_fraction': final['largest_cluster'] / n,
+            'in_zone_fraction': final.get('in_zone_fraction', math.nan),
+            'rendezvous_time': timing.get('rendezvous_time', math.nan),
+            'mean_distance_to_point': final.get('mean_distance_to_point', math.nan),
+            'spacing_error': timing.get('spacing_error_settled', math.nan),
+            'min_distance': final.get('min_distance', math.nan)}

@@ -362,7 +362,36 @@ def ros(tables, directory):
     return [_save(fig, directory, 'ros_subset.png')]
 
 
-ALL = (aggregation, flocking, rendezvous, sensitivity, robustness, scalability, ros)
+BODY_MEASURES = {'aggregation': ('average_distance', 'average distance [m]'),
+                 'rendezvous': ('mean_distance_to_point', 'distance to the point [m]'),
+                 'flocking': ('spacing_error', 'settled spacing error [m]'),
+                 'dispersion': ('min_distance', 'smallest distance [m]')}
+
+
+def bodies(tables, directory):
+    """Each behaviour's own measure and the collisions, points / bodies / avoidance, vs N."""
+    rows = tables.get('bodies')
+    if not rows:
+        return []
+    kinds = values(rows, 'behaviour')
+    fig, axes = plt.subplots(2, len(kinds), figsize=(4 * len(kinds), 7), squeeze=False)
+    for col, behaviour in enumerate(kinds):
+        key, label = BODY_MEASURES[behaviour]
+        for variant in values(rows, 'variant', behaviour=behaviour):
+            sizes = values(rows, 'robots', behaviour=behaviour, variant=variant)
+            for row, (what, ylabel) in enumerate(((key, label), (
+                    'collisions_per_robot_minute', 'collisions per robot-minute'))):
+                mean = [np.nanmean(column(rows, what, behaviour=behaviour, robots=n,
+                                          variant=variant)) for n in sizes]
+                axes[row, col].plot(sizes, mean, marker='o', label=variant)
+                axes[row, col].set(xlabel='robots N', ylabel=ylabel)
+        axes[0, col].set_title(behaviour)
+        axes[0, col].legend(fontsize=8)
+    fig.suptitle('Bodies (radius 0.06 m) and collision avoidance against point robots')
+    return [_save(fig, directory, 'bodies.png')]
+
+
+ALL = (aggregation, flocking, rendezvous, sensitivity, robustness, scalability, ros, bodies)
 
 
 def draw_all(tables, directory):

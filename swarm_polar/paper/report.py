@@ -280,6 +280,68 @@ def _scalability_section(tables):
     return '\n'.join(out)
 
 
+BODY_COLUMNS = (('collisions_per_robot_minute', 'collisions / robot-min', 3, 1.0),
+                ('average_distance', 'average distance [m]', 3, 1.0),
+                ('largest_cluster_fraction', 'largest cluster %', 3, 100.0),
+                ('in_zone_fraction', 'in zone %', 3, 100.0),
+                ('rendezvous_time', 'rendezvous time [s]', 4, 1.0),
+                ('mean_distance_to_point', 'distance to the point [m]', 3, 1.0),
+                ('spacing_error', 'spacing error [m]', 3, 1.0),
+                ('min_distance', 'smallest distance [m]', 3, 1.0))
+
+
+def _bodies_section(tables):
+    rows = tables.get('bodies')
+    if not rows:
+        return ''
+    out = ['## Bodies and collision avoidance (not in the paper)\n',
+           "Each behaviour with the paper's point robots, with disc bodies of radius 0.06 m "
+           '(contacts resolved by the world), and with bodies and the barrier-certificate '
+           "avoidance (margin 0.05 m): the behaviours' own measures at the end of the run, "
+           'and collisions (new contacts) per robot-minute. Dispersion starts crowded (20 '
+           "robots in 5 x 5 m, the area scaled with N). A dash: not that behaviour's "
+           'measure.\n']
+    body = []
+    for behaviour in values(rows, 'behaviour'):
+        for n in values(rows, 'robots', behaviour=behaviour):
+            for variant in values(rows, 'variant', behaviour=behaviour, robots=n):
+                m = {'behaviour': behaviour, 'robots': n, 'variant': variant}
+                line = [behaviour, int(n), variant]
+                for key, _, digits, scale in BODY_COLUMNS:
+                    x = column(rows, key, **m)
+                    ours = np.isfinite(x).any() or (key, behaviour) == ('rendezvous_time',
+                                                                       'rendezvous')
+                    line.append(cell(x, digits, scale) if ours else '-')
+                body.append(line)
+    out.append(_table(['behaviour', 'N', 'robots'] + [c[1] for c in BODY_COLUMNS], body))
+    out.append(_bodies_findings(rows))
+    out.append(_images('bodies.png'))
+    return '\n'.join(out)
+
+
+def _bodies_findings(rows):
+    """What changed against point robots, at the largest N of each behaviour, in words."""
+    lines = []
+    for behaviour in values(rows, 'behaviour'):
+        n = max(values(rows, 'robots', behaviour=behaviour))
+        mean = {v: {k: float(np.nanmean(column(rows, k, behaviour=behaviour, robots=n,
+                                               variant=v)))
+                    if np.isfinite(column(rows, k, behaviour=behaviour, robots=n,
+                                          variant=v)).any() else math.nan
+                    for k, *_ in BODY_COLUMNS}
+                for v in values(rows, 'variant', behaviour=behaviour, robots=n)}
+        own = {'aggregation': 'average_distance', 'rendezvous': 'mean_distance_to_point',
+               'flocking': 'spacing_error', 'dispersion': 'min_distance'}[behaviour]
+        lines.append(
+            f'- {behaviour}, N = {int(n)}: collisions per robot-minute '
+            f'{_fmt(mean["bodies"]["collisions_per_robot_minute"], 3)} with bodies, '
+            f'{_fmt(mean["bodies + avoidance"]["collisions_per_robot_minute"], 3)} with '
+            f'avoidance; {own.replace("_", " ")} {_fmt(mean["points"][own], 3)} (points), '
+            f'{_fmt(mean["bodies"][own], 3)} (bodies), '
+            f'{_fmt(mean["bodies + avoidance"][own], 3)} (avoidance).')
+    return '\n'.join(lines) + '\n'
+
+
 def _ros_section(tables, ros_note):
     rows = tables.get('ros_runs')
     out = ['## The ROS 2 swarm subset (N = 10, aggregation and rendezvous)\n']
@@ -323,7 +385,7 @@ def write(path, tables, header, ros_note=''):
              _aggregation_section(tables), _flocking_section(tables),
              _rendezvous_section(tables), _sensitivity_section(tables),
              _robustness_section(tables), _scalability_section(tables),
-             _ros_section(tables, ros_note),
+             _ros_section(tables, ros_note), _bodies_section(tables),
              '## Where we differ from the paper, and why\n', _differences(tables)]
     path.write_text('\n'.join(p for p in parts if p))
 

@@ -14,7 +14,8 @@ from swarm_polar.core.errors import InputError
 from swarm_polar.machine import describe
 from swarm_polar.paper import experiments, figures, report
 
-STUDIES = ('aggregation', 'rendezvous', 'flocking', 'sensitivity', 'robustness', 'scalability')
+STUDIES = ('aggregation', 'rendezvous', 'flocking', 'sensitivity', 'robustness', 'scalability',
+           'bodies')
 
 
 def prepare(out, force=False):

@@ -25,6 +25,7 @@ SECTIONS = ['## Set-up', '## Comparison with the numbers the paper reports',
             '## Robustness: failed robots, noise, dropout',
             '## Scalability: N = 100 ... 10,000',
             '## The ROS 2 swarm subset (N = 10, aggregation and rendezvous)',
+            '## Bodies and collision avoidance (not in the paper)',
             '## Where we differ from the paper, and why']
 
 
@@ -180,6 +181,26 @@ def test_comparison_flocking_and_studies_equal_the_data(paper):
     for row, r in zip(rows, scale, strict=True):
         assert (row[0], row[1]) == (r['behaviour'], r['robots'])
         assert float(row[5]) == pytest.approx(float(r['us_per_robot_step']), rel=5e-3)
+
+
+def test_bodies_study_is_recomputed_from_the_data(paper):
+    from swarm_polar.paper.report import BODY_COLUMNS
+    out, text = paper
+    rows = data(out, 'bodies')
+    header, cells = table(text, SECTIONS[9])
+    assert header[:3] == ['behaviour', 'N', 'robots'] and len(cells) == 4 * 3
+    for row in cells:
+        m = {'behaviour': row[0], 'robots': row[1], 'variant': row[2]}
+        for text_cell, (key, _, _, scale) in zip(row[3:], BODY_COLUMNS, strict=True):
+            if text_cell not in ('-', 'never'):
+                assert_cell(text_cell, pick(rows, key, **m), scale)
+    # what the study is for: bodies collide, avoidance removes (nearly) all of it
+    for behaviour in ('aggregation', 'rendezvous'):
+        plain = pick(rows, 'collisions_per_robot_minute', behaviour=behaviour, variant='bodies')
+        safe = pick(rows, 'collisions_per_robot_minute', behaviour=behaviour,
+                    variant='bodies + avoidance')
+        assert plain.mean() > 0 and safe.mean() <= 0.1 * plain.mean()
+    assert 'collisions per robot-minute' in section(text, SECTIONS[9])
 
 
 def test_ros_subset_is_recomputed_from_the_recordings(paper):
