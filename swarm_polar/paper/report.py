@@ -299,7 +299,8 @@ def _bodies_section(tables):
            '(contacts resolved by the world), and with bodies and the barrier-certificate '
            "avoidance (margin 0.05 m): the behaviours' own measures at the end of the run, "
            'and collisions (new contacts) per robot-minute. Dispersion starts crowded (20 '
-           "robots in 5 x 5 m, the area scaled with N). A dash: not that behaviour's "
+           'robots in 5 x 5 m, the area scaled with N). With bodies the workspace square has '
+           "walls; point robots, as in the paper, may leave it. A dash: not that behaviour's "
            'measure.\n']
     body = []
     for behaviour in values(rows, 'behaviour'):
