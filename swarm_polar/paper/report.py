@@ -320,26 +320,43 @@ def _bodies_section(tables):
     return '\n'.join(out)
 
 
+BODY_OWN = {'aggregation': ('average_distance', 'average distance', 'm', 1),
+            'rendezvous': ('mean_distance_to_point', 'distance to the point', 'm', 1),
+            'flocking': ('spacing_error', 'spacing error', 'm', 1),
+            'dispersion': ('min_distance', 'smallest distance', 'm', -1)}   # sign: worse when up
+
+
+def _body_means(rows, behaviour, n):
+    """{variant: {measure: mean over seeds}} of one behaviour at N = n."""
+    out = {}
+    for v in values(rows, 'variant', behaviour=behaviour, robots=n):
+        out[v] = {k: stats(column(rows, k, behaviour=behaviour, robots=n, variant=v))[0]
+                  for k, *_ in BODY_COLUMNS}
+    return out
+
+
 def _bodies_findings(rows):
     """What changed against point robots, at the largest N of each behaviour, in words."""
     lines = []
     for behaviour in values(rows, 'behaviour'):
         n = max(values(rows, 'robots', behaviour=behaviour))
-        mean = {v: {k: float(np.nanmean(column(rows, k, behaviour=behaviour, robots=n,
-                                               variant=v)))
-                    if np.isfinite(column(rows, k, behaviour=behaviour, robots=n,
-                                          variant=v)).any() else math.nan
-                    for k, *_ in BODY_COLUMNS}
-                for v in values(rows, 'variant', behaviour=behaviour, robots=n)}
-        own = {'aggregation': 'average_distance', 'rendezvous': 'mean_distance_to_point',
-               'flocking': 'spacing_error', 'dispersion': 'min_distance'}[behaviour]
-        lines.append(
-            f'- {behaviour}, N = {int(n)}: collisions per robot-minute '
-            f'{_fmt(mean["bodies"]["collisions_per_robot_minute"], 3)} with bodies, '
-            f'{_fmt(mean["bodies + avoidance"]["collisions_per_robot_minute"], 3)} with '
-            f'avoidance; {own.replace("_", " ")} {_fmt(mean["points"][own], 3)} (points), '
-            f'{_fmt(mean["bodies"][own], 3)} (bodies), '
-            f'{_fmt(mean["bodies + avoidance"][own], 3)} (avoidance).')
+        mean = _body_means(rows, behaviour, n)
+        key, name, unit, sign = BODY_OWN[behaviour]
+        points, body, safe = (mean[v][key] for v in ('points', 'bodies', 'bodies + avoidance'))
+        hits = [mean[v]['collisions_per_robot_minute'] for v in ('bodies', 'bodies + avoidance')]
+        cost = sign * (safe - body) / abs(body) if body else math.nan
+        verdict = (f'avoidance makes its {name} {100 * cost:.0f}% worse' if cost > 0.05 else
+                   f'avoidance costs it nothing measurable ({name} within 5%)')
+        lines.append(f'- {behaviour}, N = {int(n)}: {_fmt(hits[0], 3)} collisions per '
+                     f'robot-minute with bodies, {_fmt(hits[1], 3)} with avoidance; {name} '
+                     f'{_fmt(points, 3)} {unit} as points, {_fmt(body, 3)} with bodies, '
+                     f'{_fmt(safe, 3)} with avoidance: {verdict}.')
+        if behaviour == 'rendezvous':
+            area = n * math.pi * 0.06 ** 2
+            lines.append(f'- The switching circle (eps = 0.1 m) cannot hold {int(n)} bodies: '
+                         f'their discs cover {area:.2g} m^2, a disc of radius '
+                         f'{math.sqrt(area / math.pi):.2g} m; they end {_fmt(body, 3)} m from '
+                         f'the point on average (point robots: {_fmt(points, 3)} m).')
     return '\n'.join(lines) + '\n'
 
 
