@@ -64,6 +64,14 @@ class _GeometryReadings(Readings):
         """Robot j of reading `index` (B, N)."""
         raise NotImplementedError
 
+    def _robot_of(self, b, i, m):
+        """Robot j of readings (b, i, m)."""
+        raise NotImplementedError
+
+    def _pair_delta(self, b, i, m):
+        """(x_j - x_i, y_j - y_i) of readings (b, i, m)."""
+        raise NotImplementedError
+
     def _bearing(self, dx, dy, theta, noise):
         b = np.arctan2(dy, dx) - theta
         if noise is not None:
@@ -91,6 +99,7 @@ class _GeometryReadings(Readings):
         return (b, i), self.range[b, i, m], self._bearings_of(b, i, m)
 
     def _bearings_of(self, b, i, m):
+        """Bearings of readings (b, i, m) (index arrays, or swarm b and arrays)."""
         dx, dy = self._pair_delta(b, i, m)
         noise = None if self.noise is None else self.noise[b, i, m]
         return self._bearing(dx, dy, self.theta[b, i], noise)
@@ -103,10 +112,8 @@ class _GeometryReadings(Readings):
         payloads computed for these readings only.
         """
         i, m = np.nonzero(self.valid[b])
-        dx, dy, j = self._listed_pairs(b, i, m)
-        noise = None if self.noise is None else self.noise[b][i, m]
-        bearing = self._bearing(dx, dy, self.theta[b][i], noise)
-        return i, self.range[b][i, m], bearing, self.source[b][j]
+        return (i, self.range[b][i, m], self._bearings_of(b, i, m),
+                self.source[b][self._robot_of(b, i, m)])
 
 
 class AllPairsReadings(_GeometryReadings):
@@ -149,8 +156,8 @@ class AllPairsReadings(_GeometryReadings):
     def _sensed(self, index):
         return index
 
-    def _listed_pairs(self, b, i, m):
-        return *self._pair_delta(b, i, m), m
+    def _robot_of(self, b, i, m):
+        return m
 
     def _pair_delta(self, b, i, m):
         """(x_j - x_i, y_j - y_i) of readings (b, i, m) (arrays, or swarm b and arrays)."""
@@ -270,8 +277,8 @@ class NeighbourListReadings(_GeometryReadings):
     def _sensed(self, index):
         return take_last(self.neighbour, index)
 
-    def _listed_pairs(self, b, i, m):
-        return self.dx[b][i, m], self.dy[b][i, m], self.neighbour[b][i, m]
+    def _robot_of(self, b, i, m):
+        return self.neighbour[b, i, m]
 
     def _pair_delta(self, b, i, m):
         return self.dx[b, i, m], self.dy[b, i, m]
