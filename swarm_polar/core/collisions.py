@@ -21,14 +21,20 @@ from swarm_polar.core.observation import SwarmState
 TOUCH = 0.02   # surfaces closer than this many R are in contact
 
 
+def pairs_within(positions: ArrayLike, distance: float) -> np.ndarray:
+    """(K, 2) pairs i < j of positions at most `distance` [m] apart, sorted by i then j."""
+    pairs = cKDTree(np.asarray(positions, dtype=float)).query_pairs(distance,
+                                                                    output_type='ndarray')
+    if not len(pairs):
+        return np.zeros((0, 2), dtype=np.intp)
+    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+
+
 def contact_pairs(positions: ArrayLike, radius: float) -> np.ndarray:
     """(K, 2) pairs i < j of robots in contact (sorted); none for point robots."""
-    positions = np.asarray(positions, dtype=float)
     if radius <= 0.0 or len(positions) < 2:
         return np.zeros((0, 2), dtype=np.intp)
-    pairs = cKDTree(positions).query_pairs((2.0 + TOUCH) * radius, output_type='ndarray')
-    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))] if len(pairs) else \
-        np.zeros((0, 2), dtype=np.intp)
+    return pairs_within(positions, (2.0 + TOUCH) * radius)
 
 
 def smallest_gap(positions: ArrayLike, radius: float) -> float:

@@ -22,9 +22,9 @@ or in a batch, in the batch engine or the ROS world (B = 1).
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from swarm_polar.core import kinematics
+from swarm_polar.core.collisions import pairs_within
 from swarm_polar.sim import kernels
 
 TOLERANCE = 0.01    # overlap or wall penetration allowed after a step, as a fraction of R
@@ -35,10 +35,7 @@ SEARCHES = 20       # searches of the candidate pairs a step at most
 
 def candidate_pairs(xy: np.ndarray, radius: float, travel: float = 0.0) -> np.ndarray:
     """(K, 2) pairs i < j of one swarm within (2 + REACH) R + travel [m], sorted."""
-    pairs = cKDTree(xy).query_pairs((2.0 + REACH) * radius + travel, output_type='ndarray')
-    if not len(pairs):
-        return np.zeros((0, 2), dtype=np.intp)
-    return pairs[np.lexsort((pairs[:, 1], pairs[:, 0]))]
+    return pairs_within(xy, (2.0 + REACH) * radius + travel)
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,

@@ -12,11 +12,11 @@ import csv
 import math
 
 import numpy as np
-from scipy.spatial import cKDTree
 from numpy.typing import ArrayLike
 
 from swarm_polar.core import behaviours
 from swarm_polar.core.angles import wrap
+from swarm_polar.core.collisions import pairs_within
 from swarm_polar.core.errors import InputError
 
 if TYPE_CHECKING:   # only for annotations
@@ -64,8 +64,7 @@ def first_overlap(xy: ArrayLike, radius: float) -> tuple[int, int] | None:
     """The first pair (i, j), i < j, of discs of this radius that overlap, or None."""
     if radius <= 0.0 or len(xy) < 2:
         return None
-    pairs = cKDTree(np.asarray(xy)).query_pairs(np.nextafter(2.0 * radius, 0.0),
-                                                output_type='ndarray')
+    pairs = pairs_within(xy, np.nextafter(2.0 * radius, 0.0))
     if not len(pairs):
         return None
     first = np.lexsort((pairs[:, 0], pairs[:, 1]))[0]    # the smallest j, then i
