@@ -235,9 +235,7 @@ class KernelReadings(AllPairsReadings):
         reach = min(limit, self.radius)
         found = []
         for b, xy in enumerate(self.xy):
-            pairs = cKDTree(xy).query_pairs(reach * (1.0 + TREE_SLACK), output_type='ndarray')
-            i = np.concatenate([pairs[:, 0], pairs[:, 1]])
-            j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+            i, j = _directed_pairs(xy, reach)
             keep = self.alive[b, j]
             found.append((np.full(keep.sum(), b), i[keep], j[keep]))
         b, i, j = (np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
@@ -298,16 +296,22 @@ def _neighbours_dense(xy):
     return dx, dy, None, ~np.eye(n, dtype=bool)[None]
 
 
+def _directed_pairs(xy, radius):
+    """
+    (i, j) of every ordered pair of one swarm's positions (N, 2) within a little more than
+    `radius` (a cKDTree's own rounding must not drop a pair the exact test d <= r keeps).
+    """
+    pairs = cKDTree(xy).query_pairs(radius * (1.0 + TREE_SLACK), output_type='ndarray')
+    return (np.concatenate([pairs[:, 0], pairs[:, 1]]),
+            np.concatenate([pairs[:, 1], pairs[:, 0]]))
+
+
 def _neighbours_tree(xy, radius):
     """Padded neighbour lists (B, N, M) from a cKDTree per swarm, columns in index order."""
     b, n, _ = xy.shape
     lists = []
     for k in range(b):
-        # A little further than the radius, then the same exact test as all pairs (the tree's
-        # own rounding must not drop a pair that the all-pairs path keeps).
-        pairs = cKDTree(xy[k]).query_pairs(radius * (1.0 + TREE_SLACK), output_type='ndarray')
-        i = np.concatenate([pairs[:, 0], pairs[:, 1]])
-        j = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        i, j = _directed_pairs(xy[k], radius)   # then the exact test, as all pairs do
         order = np.lexsort((j, i))
         lists.append((i[order], j[order]))
     m = max(1, max((np.bincount(i, minlength=n).max() if len(i) else 0) for i, _ in lists))
