@@ -25,14 +25,16 @@ Point = tuple   # an optional (x, y): () when unset
 
 def spec(default: Any, doc: str, unit: str  =  '', lo: float | None  =  None,
          hi: float | None  =  None, lo_open: bool  =  False, hi_open: bool  =  False,
-         choices: tuple | None  =  None, allowed: str  =  '') -> Any:
+         choices: tuple | None  =  None, allowed: str  =  '', per_row: bool  =  False) -> Any:
     """
     A dataclass field with its documentation, unit and allowed range in its metadata.
 
     :param allowed: how to write the allowed values when lo/hi/choices do not say it
+    :param per_row: the rows of one batch may each have their own value (sim/rows.py): a
+        number the behaviours and the sensing use only elementwise
     """
     meta = {'doc': doc, 'unit': unit, 'lo': lo, 'hi': hi, 'lo_open': lo_open,
-            'hi_open': hi_open, 'choices': choices, 'allowed': allowed}
+            'hi_open': hi_open, 'choices': choices, 'allowed': allowed, 'per_row': per_row}
     return dataclasses.field(default=default, metadata=meta)
 
 

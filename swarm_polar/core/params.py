@@ -43,17 +43,19 @@ class CommonParams(Validated):
                              lo=0.0, lo_open=True)
     wheel_max: float = spec(50.0, 'wheel speed limit', 'rad/s', lo=0.0, lo_open=True)
     # Posture law (eq. 4-5). Not given by the paper; chosen by experiment (docs/PARAMETERS.md).
-    k1: float = spec(0.5, 'posture law gain on distance', '1/s', lo=0.0, lo_open=True)
-    k2: float = spec(1.5, 'posture law gain on bearing', '1/s', lo=0.0, lo_open=True)
+    k1: float = spec(0.5, 'posture law gain on distance', '1/s', lo=0.0, lo_open=True,
+                     per_row=True)
+    k2: float = spec(1.5, 'posture law gain on bearing', '1/s', lo=0.0, lo_open=True,
+                     per_row=True)
     k3: float = spec(0.5, 'posture law gain on goal-frame direction', '', lo=0.0,
-                     lo_open=True)
+                     lo_open=True, per_row=True)
     eps: float = spec(0.1, 'switching radius of eq. 5', 'm', lo=0.0, lo_open=True,
-                      hi=1.0, hi_open=True)
+                      hi=1.0, hi_open=True, per_row=True)
     theta_d: float = spec(0.0, 'goal orientation (aggregation, rendezvous), world x-axis = 0',
                           'rad', lo=-math.pi, hi=math.pi)
     # Sensing (range-and-bearing board and beacons).
     sensing_radius: float = spec(20.0, 'range of the robot-to-robot sensor (inf allowed)', 'm',
-                                 lo=0.0, lo_open=True)
+                                 lo=0.0, lo_open=True, per_row=True)
     landmark_range: float = spec(INF, 'range at which beacons are sensed (inf allowed)', 'm',
                                  lo=0.0, lo_open=True)
     range_noise: float = spec(0.0, 'std of additive Gaussian range noise', 'm', lo=0.0)
@@ -112,6 +114,9 @@ class WorldParams(Validated):
                                 lo=0.0, lo_open=True)
     observers: int = spec(0, 'swarm/poses subscribers (monitor, recorder) to wait for', '',
                           lo=0)
+    command_timeout: float = spec(0.5, "realtime: a robot whose last command is older than "
+                                  "this stands still (a base driver's cmd_vel watchdog)", 's',
+                                  lo=0.0, lo_open=True)
 
 
 @dataclasses.dataclass(frozen=True)

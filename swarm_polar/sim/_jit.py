@@ -4,6 +4,7 @@
 The numba kernels behind swarm_polar.sim.kernels (imported only when they are first needed).
 
 Plain IEEE arithmetic in the order numpy uses (no fast-math, so no fused multiply-add).
+`radius` (and a grid's `cell`) is one value per swarm, (B,).
 """
 
 import types
@@ -29,7 +30,7 @@ def dense_sensing(xy, radius, alive, range_, valid, near, far, seen):
                 ddy = xy[k, j, 1] - yi
                 d = np.sqrt(ddx * ddx + ddy * ddy)
                 range_[k, i, j] = d
-                valid[k, i, j] = (j != i) & (d <= radius) & alive[k, j]
+                valid[k, i, j] = (j != i) & (d <= radius[k]) & alive[k, j]
     nearest_farthest(range_, valid, near, far, seen)
 
 
@@ -49,7 +50,7 @@ def select(xy, radius, alive, near, far, seen):
             ddx = xy[k, j, 0] - xi
             ddy = xy[k, j, 1] - yi
             d = np.sqrt(ddx * ddx + ddy * ddy)
-            ok = (j != i) & (d <= radius) & alive[k, j]
+            ok = (j != i) & (d <= radius[k]) & alive[k, j]
             d_near = d if ok else np.inf
             d_far = d if ok else -1.0
             if d_near < best:
@@ -77,7 +78,7 @@ def first_with(xy, radius, alive, column, value, index, found):
             if column[k, j] == value[k, i] and j != i and alive[k, j]:
                 ddx = xy[k, j, 0] - xi
                 ddy = xy[k, j, 1] - yi
-                if np.sqrt(ddx * ddx + ddy * ddy) <= radius:
+                if np.sqrt(ddx * ddx + ddy * ddy) <= radius[k]:
                     index[k, i] = j
                     found[k, i] = True
                     break
@@ -140,11 +141,12 @@ def _grid(x, y, cell, max_cells):
 @numba.njit(parallel=True, **JIT)
 def select_grid(xy, radius, cell, alive, near, far, seen):
     b, n = xy.shape[0], xy.shape[1]
-    inside2 = radius * radius * (1.0 - CLEAR)
     for k in range(b):
+        r = radius[k]
+        inside2 = r * r * (1.0 - CLEAR)
         x = xy[k, :, 0].copy()
         y = xy[k, :, 1].copy()
-        order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+        order, start, nx, ny, x0, y0, size = _grid(x, y, cell[k], 4 * n + 16)
         xs = x[order]      # positions in cell order: the scans below read them in sequence
         ys = y[order]
         for i in numba.prange(n):
@@ -172,7 +174,7 @@ def select_grid(xy, radius, cell, alive, near, far, seen):
                             continue
                         j = order[s]
                         d = np.sqrt(d2)
-                        if j != i and d <= radius and alive[k, j]:
+                        if j != i and d <= r and alive[k, j]:
                             if d < best or (d == best and j < near_j):
                                 best = d
                                 near_j = j
@@ -190,9 +192,10 @@ def select_grid(xy, radius, cell, alive, near, far, seen):
 def first_with_grid(xy, radius, cell, alive, column, value, index, found):
     b, n = xy.shape[0], xy.shape[1]
     for k in range(b):
+        r = radius[k]
         x = xy[k, :, 0].copy()
         y = xy[k, :, 1].copy()
-        order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+        order, start, nx, ny, x0, y0, size = _grid(x, y, cell[k], 4 * n + 16)
         for i in numba.prange(n):
             xi = x[i]
             yi = y[i]
@@ -208,7 +211,7 @@ def first_with_grid(xy, radius, cell, alive, column, value, index, found):
                                 and alive[k, j]:
                             ddx = x[j] - xi
                             ddy = y[j] - yi
-                            if np.sqrt(ddx * ddx + ddy * ddy) <= radius:
+                            if np.sqrt(ddx * ddx + ddy * ddy) <= r:
                                 first = j
             found[k, i] = first < n
             index[k, i] = first if first < n else 0

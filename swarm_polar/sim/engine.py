@@ -53,6 +53,11 @@ class BatchEngine(World):
         self.behaviour = behaviours.get(params.behaviour)
         self.memory = behaviours.initial_memory(params.behaviour, self.alive.shape)
 
+    def take(self, rows: np.ndarray) -> None:
+        """Keep only the given rows (World.take), with their controllers' memory."""
+        super().take(rows)
+        self.memory = self.memory[np.asarray(rows, dtype=np.intp)]
+
     def step(self) -> None:
         """Advance every swarm by one control iteration."""
         v, omega, payload, self.memory = behaviours.robot_step(self.sense(), self.memory,

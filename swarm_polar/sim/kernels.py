@@ -13,7 +13,6 @@ of a 10-robot swarm) use numpy too, so they never pay for importing numba.
 """
 
 import importlib.util
-import math
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -27,6 +26,11 @@ ALL_PAIRS_MAX = 400
 SLACK = 1e-9          # cells are this much wider than the radius (the exact test is d <= r)
 
 
+def _radii(radius: ArrayLike, b: int) -> np.ndarray:
+    """The sensing radius of each of B swarms (B,): one for all, or one per row (sim/rows.py)."""
+    return np.ascontiguousarray(np.broadcast_to(np.asarray(radius, dtype=float), (b,)))
+
+
 def worth(swarms: int, robots: ArrayLike) -> bool:
     """Whether the kernels pay for B swarms of N robots (all pairs)."""
     return AVAILABLE and swarms * robots * robots >= MIN_PAIRS
@@ -38,13 +42,14 @@ def _jit():
     return compiled
 
 
-def dense_sensing(xy: np.ndarray, radius: float,
+def dense_sensing(xy: np.ndarray, radius: ArrayLike,
                   alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, Selection]:
     """
     All pairs in one pass: range, valid, and each robot's nearest and farthest valid reading.
 
     range[b, i, j] = |p_j - p_i| (the formula of sensing.distance); valid = (i != j) and
-    range <= radius and robot j alive (radius may be inf).
+    range <= radius and robot j alive (radius may be inf: one for every swarm, or one each (B,),
+    as in every kernel here).
     :param xy: (B, N, 2) positions [m]
     :param alive: (B, N) bool
     :returns: range (B, N, N), valid (B, N, N), (near, far, seen) as nearest_farthest
@@ -54,8 +59,8 @@ def dense_sensing(xy: np.ndarray, radius: float,
     range_, valid = np.empty((b, n, n)), np.empty((b, n, n), dtype=bool)
     near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)
     seen = np.empty((b, n), dtype=bool)
-    _jit().dense_sensing(xy, float(radius), np.ascontiguousarray(alive), range_, valid, near,
-                         far, seen)
+    _jit().dense_sensing(xy, _radii(radius, b), np.ascontiguousarray(alive), range_, valid,
+                         near, far, seen)
     return range_, valid, (near, far, seen)
 
 
@@ -69,19 +74,19 @@ def load() -> None:
     if not AVAILABLE:
         return
     alive, xy, zeros = np.ones((1, 2), dtype=bool), np.zeros((1, 2, 2)), np.zeros((1, 2))
-    select(xy, 1.0, alive)
+    select(xy, np.ones(1), alive)
     dense_sensing(xy, 1.0, alive)
     first_with(xy, 1.0, alive, zeros, zeros)
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
 
 
-def _gridded(radius, n):
-    """Whether to search cell lists (finite radius, large swarm) rather than all pairs."""
-    return math.isfinite(radius) and n > ALL_PAIRS_MAX
+def _gridded(radii, n):
+    """Whether to search cell lists (finite radii, large swarm) rather than all pairs."""
+    return n > ALL_PAIRS_MAX and bool(np.isfinite(radii).all())
 
 
-def select(xy: np.ndarray, radius: float,
+def select(xy: np.ndarray, radius: ArrayLike,
            alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     (near, far, seen) of every robot, without building the pair arrays.
@@ -95,15 +100,15 @@ def select(xy: np.ndarray, radius: float,
     b, n = xy.shape[:2]
     near, far = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=np.intp)
     seen = np.empty((b, n), dtype=bool)
-    alive = np.ascontiguousarray(alive)
-    if _gridded(radius, n):
-        _jit().select_grid(xy, float(radius), radius * (1.0 + SLACK), alive, near, far, seen)
+    alive, radii = np.ascontiguousarray(alive), _radii(radius, b)
+    if _gridded(radii, n):
+        _jit().select_grid(xy, radii, radii * (1.0 + SLACK), alive, near, far, seen)
     else:
-        _jit().select(xy, float(radius), alive, near, far, seen)
+        _jit().select(xy, radii, alive, near, far, seen)
     return near, far, seen
 
 
-def first_with(xy: np.ndarray, radius: float, alive: np.ndarray, column: int,
+def first_with(xy: np.ndarray, radius: ArrayLike, alive: np.ndarray, column: int,
                value: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """
     The first valid reading j of robot i with column[b, j] == value[b, i] (lowest j; all pairs
@@ -118,11 +123,12 @@ def first_with(xy: np.ndarray, radius: float, alive: np.ndarray, column: int,
     index, found = np.empty((b, n), dtype=np.intp), np.empty((b, n), dtype=bool)
     value = np.ascontiguousarray(np.broadcast_to(value, (b, n)), dtype=float)
     alive, column = np.ascontiguousarray(alive), np.ascontiguousarray(column, dtype=float)
-    if _gridded(radius, n):
-        _jit().first_with_grid(xy, float(radius), radius * (1.0 + SLACK), alive, column, value,
-                               index, found)
+    radii = _radii(radius, b)
+    if _gridded(radii, n):
+        _jit().first_with_grid(xy, radii, radii * (1.0 + SLACK), alive, column, value, index,
+                               found)
     else:
-        _jit().first_with(xy, float(radius), alive, column, value, index, found)
+        _jit().first_with(xy, radii, alive, column, value, index, found)
     return index, found
 
 

@@ -7,7 +7,8 @@ Run summaries: the JSON both engines write (`--json`), so their runs compare dir
   "engine": "batch" | "ros",
   "parameters": {...SwarmParams...},
   "seeds": [...],
-  "runs": [ {"seed": s, "initial": {metrics}, "final": {metrics}, "timing": {...},
+  "runs": [ {"seed": s, "steps": steps run,
+             "initial": {metrics}, "final": {metrics}, "timing": {...},
              "landmarks": [[x, y], ...], "final_postures": [[x, y, theta], ...],
              "failed": [robot indices]} ],
   "summary": {"final.average_distance": {"mean": m, "std": s, "min": a, "max": b}, ...}
@@ -42,9 +43,11 @@ def run_record(params: 'SwarmParams', seed: int, initial: np.ndarray, final: Arr
     first = np.asarray(initial, dtype=float)[:, :2]
     last = np.asarray(final, dtype=float)[:, :2]
     landmarks = np.asarray(landmarks, dtype=float).reshape(-1, 2)
-    end = step_time(params.iterations if steps is None else steps, params.t_s)
+    steps = params.iterations if steps is None else int(steps)
+    end = step_time(steps, params.t_s)
     record = {
         'seed': int(seed),
+        'steps': steps,
         'initial': run_metrics.snapshot(params, landmarks, 0.0, first, first),
         'final': run_metrics.snapshot(params, landmarks, end, last, first),
         'timing': dict(timing or {}),
@@ -136,4 +139,25 @@ def table(doc: dict) -> str:
     timing = sorted(k for k in summary if k.startswith('timing.'))
     for key in timing:
         lines.append(f'{key[7:]:<26}{"":>22}{cell(key)}')
+    return '\n'.join(lines)
+
+
+def _mean_cell(doc, key):
+    s = doc['summary'].get(key)
+    return '-' if s is None or s['count'] == 0 else f"{s['mean']:.4g}"
+
+
+def sweep_table(docs: list[dict], swept: list[str]) -> str:
+    """One line per parameter set: the swept values, then each final metric's and timing's
+    mean over the seeds."""
+    keys = sorted({k for d in docs for k in d['summary'] if k.startswith(('final.', 'timing.'))})
+    header = swept + [k.split('.', 1)[1] for k in keys]
+    rows = [[str(d['parameters'][n]) for n in swept] + [_mean_cell(d, k) for k in keys]
+            for d in docs]
+    width = [max(len(h), *(len(r[c]) for r in rows)) for c, h in enumerate(header)]
+    p = docs[0]['parameters']
+    lines = [f"batch engine sweep: {p['behaviour']}, N = {p['robots']}, "
+             f"{len(docs)} sets x {len(docs[0]['seeds'])} seeds (means over the seeds)",
+             '  '.join(h.rjust(w) for h, w in zip(header, width, strict=True))]
+    lines += ['  '.join(c.rjust(w) for c, w in zip(r, width, strict=True)) for r in rows]
     return '\n'.join(lines)

@@ -27,6 +27,7 @@ All give the same readings, to the bit (test_kernels, test_engine).
 """
 
 import math
+from typing import Any
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -35,6 +36,7 @@ from numpy.typing import ArrayLike
 from swarm_polar.core.angles import compass, wrap
 from swarm_polar.core.observation import Observation, Readings, take_last
 from swarm_polar.sim import kernels
+from swarm_polar.sim.rows import per_row
 from swarm_polar.sim.scenarios import rng, STREAM_SENSING
 
 TREE_SLACK = kernels.SLACK  # the tree query reaches this much further; the exact test is ours
@@ -190,7 +192,7 @@ class KernelReadings(AllPairsReadings):
 
     def __init__(self, *, xy, theta, payload, radius, alive):
         """
-        :param radius: sensing radius [m] (inf allowed)
+        :param radius: sensing radius [m] (inf allowed), a scalar or one per swarm (B,)
         :param alive: (B, N) bool: failed robots are not sensed
         """
         super().__init__(xy=xy, theta=theta, valid=None, range_=None, payload=payload,
@@ -232,16 +234,16 @@ class KernelReadings(AllPairsReadings):
         """As Readings.within; while the arrays are not built, from a cKDTree per swarm."""
         if self._range is not None:
             return super().within(limit)
-        reach = min(limit, self.radius)
+        reach = np.minimum(limit, np.broadcast_to(self.radius, (len(self.xy),)))
         found = []
         for b, xy in enumerate(self.xy):
-            i, j = _directed_pairs(xy, reach)
+            i, j = _directed_pairs(xy, reach[b])
             keep = self.alive[b, j]
             found.append((np.full(keep.sum(), b), i[keep], j[keep]))
         b, i, j = (np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
         dx, dy = self._pair_delta(b, i, j)
         range_ = distance(dx, dy)
-        near = range_ <= reach
+        near = range_ <= reach[b]
         b, i, j, range_ = b[near], i[near], j[near], range_[near]
         return (b, i), range_, self._bearing(dx[near], dy[near], self.theta[b, i], None)
 
@@ -307,11 +309,16 @@ def _directed_pairs(xy, radius):
 
 
 def _neighbours_tree(xy, radius):
-    """Padded neighbour lists (B, N, M) from a cKDTree per swarm, columns in index order."""
+    """
+    Padded neighbour lists (B, N, M) from a cKDTree per swarm, columns in index order.
+
+    :param radius: sensing radius [m], a scalar or one per swarm (B,)
+    """
     b, n, _ = xy.shape
+    radius = np.broadcast_to(radius, (b,))
     lists = []
     for k in range(b):
-        i, j = _directed_pairs(xy[k], radius)   # then the exact test, as all pairs do
+        i, j = _directed_pairs(xy[k], radius[k])   # then the exact test, as all pairs do
         order = np.lexsort((j, i))
         lists.append((i[order], j[order]))
     m = max(1, max((np.bincount(i, minlength=n).max() if len(i) else 0) for i, _ in lists))
@@ -349,10 +356,20 @@ class SensingModel:
         self.landmarks = np.asarray(landmarks, dtype=float)
         self.noisy = params.range_noise > 0 or params.bearing_noise > 0 or params.dropout > 0
         self.rngs = [rng(s, STREAM_SENSING) for s in seeds]
-        radius = params.sensing_radius
-        self.dense = math.isinf(radius) or params.robots <= kernels.ALL_PAIRS_MAX
+        # A scalar, or (B,) when the rows of the batch differ in it (sim/rows.py).
+        self.radius = radius = per_row(params, 'sensing_radius')
+        self.dense = bool(np.isinf(radius).any()) or params.robots <= kernels.ALL_PAIRS_MAX
         self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
         self.last = None   # (xy, alive, readings) of the last lazy step
+
+    def take(self, rows: np.ndarray, params: Any) -> None:
+        """Keep the given rows' beacons, noise streams and radii (World.take)."""
+        self.params = params
+        self.landmarks = self.landmarks[rows]
+        self.rngs = [self.rngs[k] for k in rows]
+        self.radius = per_row(params, 'sensing_radius')
+        self.fast = self.dense and kernels.worth(len(self.rngs), params.robots)
+        self.last = None
 
     def _draw(self, kind, shape):
         """Per-swarm noise of one kind, each swarm from its own stream: (B, *shape)."""
@@ -377,14 +394,15 @@ class SensingModel:
 
     def _pairs(self, xy, alive):
         """(dx, dy, neighbour, valid, range) of the robot readings, with numpy (and scipy)."""
-        p = self.params
         if self.dense:
             dx, dy, neighbour, valid = _neighbours_dense(xy)
         else:
-            dx, dy, neighbour, valid = _neighbours_tree(xy, p.sensing_radius)
+            dx, dy, neighbour, valid = _neighbours_tree(xy, self.radius)
         range_ = distance(dx, dy)
-        if not math.isinf(p.sensing_radius):
-            valid = valid & (range_ <= p.sensing_radius)
+        if np.ndim(self.radius):
+            valid = valid & (range_ <= self.radius[:, None, None])
+        elif not math.isinf(self.radius):
+            valid = valid & (range_ <= self.radius)
         if not alive.all():
             if neighbour is None:
                 valid = valid & alive[:, None, :]
@@ -405,10 +423,9 @@ class SensingModel:
 
     def _readings(self, xy, theta, payload, alive):
         """The robot readings of one step, in the representation that fits (module doc)."""
-        p = self.params
         if self._lazy():
             readings = KernelReadings(xy=xy, theta=theta, payload=payload,
-                                      radius=p.sensing_radius, alive=alive)
+                                      radius=self.radius, alive=alive)
             if self.last is not None and np.array_equal(self.last[0], xy) \
                     and np.array_equal(self.last[1], alive):
                 # Nobody moved (a gathered rendezvous swarm at rest): the same positions give
@@ -417,7 +434,7 @@ class SensingModel:
             self.last = (xy.copy(), np.array(alive, copy=True), readings)
             return readings
         if self.fast:
-            range_, valid, _ = kernels.dense_sensing(xy, p.sensing_radius, alive)
+            range_, valid, _ = kernels.dense_sensing(xy, self.radius, alive)
             dx = dy = neighbour = None
         else:
             dx, dy, neighbour, valid, range_ = self._pairs(xy, alive)

@@ -30,6 +30,7 @@ from swarm_polar.core import behaviours, kinematics
 from swarm_polar.core.errors import ParameterError
 from swarm_polar.core.timebase import step_time
 from swarm_polar.sim import contacts, scenarios
+from swarm_polar.sim.rows import take_rows
 from swarm_polar.sim.sensing import SensingModel
 from swarm_polar.core.observation import Observation
 
@@ -111,6 +112,19 @@ class World:
         newly = self.alive[rows, idx]
         self.alive[rows, idx] = False
         self.failed_at[rows, idx] = np.where(newly, self.step_index, self.failed_at[rows, idx])
+
+    def take(self, rows: np.ndarray) -> None:
+        """
+        Keep only the given rows (indices, in order), e.g. to drop swarms whose run is over.
+        Every row's state is its own, so the kept rows go on exactly as they would have.
+        """
+        rows = np.asarray(rows, dtype=np.intp)
+        self.params = take_rows(self.params, rows)
+        self.seeds = [self.seeds[k] for k in rows]
+        for name in ('poses', 'initial', 'landmarks', 'payload', 'alive', 'failed_at',
+                     'last_command'):
+            setattr(self, name, getattr(self, name)[rows])
+        self.sensing.take(rows, self.params)
 
     def advance(self, v: np.ndarray, omega: np.ndarray, payload: np.ndarray) -> None:
         """Apply one step of physics to the robots' commands (see `step`)."""

@@ -44,7 +44,7 @@ class Parameters:
 
     zone_radius: float = spec(5.0, 'radius of the rendezvous zone', 'm', lo=0.0, lo_open=True)
     d_lim: float = spec(20.0, 'threshold of Algorithm 3: below it, gain from the farthest',
-                        'm', lo=0.0, lo_open=True)
+                        'm', lo=0.0, lo_open=True, per_row=True)
     rendezvous_point: Point = spec((), 'rendezvous beacon [x, y] (empty: drawn from the seed)',
                                    'm', allowed='[x, y] or empty')
 
@@ -111,6 +111,16 @@ class Tracker:
         self.all_in = np.where(np.isnan(self.all_in) & everyone, t, self.all_in)
         self.times.append(t)
         self.distances.append(d)
+
+    def finished(self) -> np.ndarray:
+        """(B,) whether each swarm's timing is final: every live robot was inside at once."""
+        return np.isfinite(self.all_in)
+
+    def take(self, rows: np.ndarray) -> None:
+        """Keep only the given swarms (the engine dropped the others)."""
+        self.point, self.arrival, self.all_in = (a[rows] for a in (self.point, self.arrival,
+                                                                   self.all_in))
+        self.distances = [d[rows] for d in self.distances]
 
     def summary(self) -> list[dict]:
         """Per-swarm rendezvous timing."""
