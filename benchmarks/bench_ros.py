@@ -20,30 +20,12 @@ import tempfile
 import time
 
 import psutil
-from swarm_polar.machine import describe
+from swarm_polar.machine import cpu_ticks, describe, steal_percent
 from swarm_polar.recording import mcap_io
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SPAWN = [sys.executable, os.path.join(ROOT, 'scripts', 'spawn_swarm.py')]
 DOMAIN = [40]
-
-
-def cpu_ticks():
-    """/proc/stat's first line (user ... steal jiffies of all cores), or None off Linux."""
-    try:
-        with open('/proc/stat') as f:
-            return [int(x) for x in f.readline().split()[1:9]]
-    except (OSError, ValueError):
-        return None
-
-
-def steal_percent(before, after):
-    """Share of the machine's CPU time the hypervisor gave to other guests in between: on a
-    shared VM the same run is that much slower in wall time (CPU seconds are not)."""
-    if before is None or after is None:
-        return float('nan')
-    d = [b - a for a, b in zip(before, after, strict=True)]
-    return 100.0 * d[7] / max(sum(d), 1)
 
 
 def run(n, processes, iterations, extra=(), behaviour='aggregation'):

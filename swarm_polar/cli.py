@@ -22,6 +22,40 @@ def progress_bar(label, total):
                 mininterval=0.5, disable=total < 200 or not sys.stderr.isatty())
 
 
+def _steps_bar(label, total):
+    """(progress callable for the engines, the bar to close)."""
+    bar = progress_bar(label, total)
+
+    def progress(done, total):
+        bar.n = done
+        bar.refresh()
+    return progress, bar
+
+
+def cmd_sweep(args, params, seeds):
+    """`sim --sweep`: every combination of the swept values over the seeds, as one batch."""
+    from swarm_polar.sim import results, sweep
+
+    if args.mcap:
+        raise SwarmPolarError('--mcap records one run: it does not combine with --sweep')
+    swept = sweep.parse(args.sweep, params)
+    sets = sweep.grid(params, swept)
+    progress, bar = _steps_bar(f'{params.behaviour} N={params.robots} '
+                               f'{len(sets)} sets x{len(seeds)}', params.iterations)
+    try:
+        docs = sweep.run_sweep(sets, seeds, progress=progress)
+    finally:
+        bar.close()
+    print(results.sweep_table(docs, list(swept)))
+    steps = params.iterations * params.robots * len(seeds) * len(sets)
+    print(f"{steps / docs[0]['wall_seconds']:,.0f} robot-steps/s "
+          f"({docs[0]['wall_seconds']:.2f} s wall, {len(sets) * len(seeds)} rows in one batch)")
+    if args.json:
+        results.write_json(args.json, {'sweep': list(swept), 'sets': docs})
+        print(f'wrote {args.json}')
+    return 0
+
+
 def cmd_sim(args):
     """Run the batch engine and print (and optionally write) the metrics."""
     from swarm_polar.sim import results
@@ -29,16 +63,13 @@ def cmd_sim(args):
 
     params = params_from_args(args)
     seeds = list(range(params.seed, params.seed + args.seeds))
+    if args.sweep:
+        return cmd_sweep(args, params, seeds)
     if args.mcap:
         from swarm_polar.recording.mcap_io import check_output
         check_output(args.mcap, args.force)
-    bar = progress_bar(f'{params.behaviour} N={params.robots} x{len(seeds)}',
-                       params.iterations)
-
-    def progress(done, total):
-        bar.n = done
-        bar.refresh()
-
+    progress, bar = _steps_bar(f'{params.behaviour} N={params.robots} x{len(seeds)}',
+                               params.iterations)
     try:
         doc, engine, _, trace = run_batch(params, seeds, progress=progress,
                                           trace_every=1 if args.mcap else 0)
@@ -116,18 +147,19 @@ def cmd_paper(args):
     """Reproduce the paper: experiments, figures and REPORT.md."""
     from swarm_polar.paper import run
     path, _, figures = run.run(args.out, seeds=args.seeds, quick=args.quick, ros=args.ros,
-                               force=args.force, quiet=args.quiet)
+                               force=args.force, quiet=args.quiet,
+                               studies=tuple(args.only) or run.STUDIES)
     print(f'wrote {path} and {len(figures)} figures in {path.parent / "figures"}')
     return 0
 
 
-def build_parser():
-    """The argparse parser of all verbs."""
-    parser = argparse.ArgumentParser(
-        prog='swarm-polar', description='Self-organised swarm behaviours (polar posture law).')
-    parser.add_argument('--version', action='version', version=f'swarm_polar {__version__}')
-    verbs = parser.add_subparsers(dest='verb', metavar='VERB', required=True)
+def cmd_calibrate(args):
+    """Search the unreported parameters for a target (swarm_polar/calibrate/)."""
+    from swarm_polar.calibrate import cli
+    return cli.run(args)
 
+
+def _add_sim(verbs):
     sim = verbs.add_parser('sim', help='simulate on the batch engine (no ROS)',
                            description='Simulate swarms on the batch engine and print metrics.')
     add_run_options(sim)
@@ -137,8 +169,13 @@ def build_parser():
     sim.add_argument('--mcap', metavar='OUT.mcap',
                      help='record the first seed in the ROS run layout (replayable)')
     sim.add_argument('--force', action='store_true', help='overwrite an existing --mcap file')
+    sim.add_argument('--sweep', action='append', default=[], metavar='NAME=V1,V2,...',
+                     help='run every combination of these values (repeatable) over the seeds '
+                     'as one batch, e.g. --sweep k1=0.2,0.5,1 --sweep sensing_radius=10,inf')
     sim.set_defaults(func=cmd_sim)
 
+
+def _add_replay_and_inspect(verbs):
     rep = verbs.add_parser('replay', help='send a recorded run to Rerun',
                            description='Replay RUN.mcap in Rerun (default: write RUN.rrd).')
     rep.add_argument('run', metavar='RUN.mcap')
@@ -147,7 +184,13 @@ def build_parser():
     how.add_argument('--spawn', action='store_true', help='open the native viewer')
     how.add_argument('--serve-web', action='store_true', help='serve the web viewer')
     rep.set_defaults(func=cmd_replay)
+    ins = verbs.add_parser('inspect', help='topics, counts, parameters, final metrics')
+    ins.add_argument('run', metavar='RUN.mcap')
+    ins.set_defaults(func=cmd_inspect)
 
+
+def _add_paper(verbs):
+    from swarm_polar.paper import STUDIES
     pap = verbs.add_parser('paper', help="reproduce the paper's experiments and figures",
                            description="Run the paper's experiments on the batch engine and "
                            'write DIR/REPORT.md, DIR/figures/*.png and DIR/data/*.csv.')
@@ -160,11 +203,41 @@ def build_parser():
                      help='also run the N = 10 subset as a recorded ROS 2 swarm')
     pap.add_argument('--force', action='store_true', help='write into a non-empty DIR')
     pap.add_argument('--quiet', action='store_true', help='no progress output')
+    pap.add_argument('--only', action='append', default=[], choices=STUDIES, metavar='STUDY',
+                     help='run only this study (repeatable) and take the others from an '
+                     f'earlier run in DIR; one of {", ".join(STUDIES)}')
     pap.set_defaults(func=cmd_paper)
 
-    ins = verbs.add_parser('inspect', help='topics, counts, parameters, final metrics')
-    ins.add_argument('run', metavar='RUN.mcap')
-    ins.set_defaults(func=cmd_inspect)
+
+def _add_calibrate(verbs):
+    from swarm_polar.calibrate.cli import add_arguments
+    cal = verbs.add_parser('calibrate', help="search the paper's unreported parameters",
+                           description='Search the parameters the paper does not give for '
+                           'the setting that best reproduces a target (optuna TPE).')
+    add_arguments(cal, positive_int)
+    cal.set_defaults(func=cmd_calibrate)
+
+
+def cmd_discovery_server(args):
+    """Run the rmw wheel's Fast DDS Discovery Server in the foreground (Ctrl-C stops it)."""
+    import os
+    from swarm_polar.spawner.dds import discovery_server_command
+    argv, env = discovery_server_command(args.address, args.port, args.id)
+    print(f'discovery server {args.id} on {args.address}:{args.port}; on every host: export '
+          f'ROS_DISCOVERY_SERVER={args.address}:{args.port}', file=sys.stderr, flush=True)
+    os.execve(argv[0], argv, env)
+
+
+def build_parser():
+    """The argparse parser of all verbs."""
+    parser = argparse.ArgumentParser(
+        prog='swarm-polar', description='Self-organised swarm behaviours (polar posture law).')
+    parser.add_argument('--version', action='version', version=f'swarm_polar {__version__}')
+    verbs = parser.add_subparsers(dest='verb', metavar='VERB', required=True)
+    _add_sim(verbs)
+    _add_replay_and_inspect(verbs)
+    _add_paper(verbs)
+    _add_calibrate(verbs)
     return parser
 
 

@@ -1,6 +1,9 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Describe the machine a run ran on (printed with benchmark figures and in paper reports)."""
+"""
+Describe the machine a run ran on (printed with benchmark figures and in paper reports), and
+the hypervisor's steal over a stretch of time (benchmarks print it next to their figures).
+"""
 
 import os
 import platform
@@ -28,3 +31,21 @@ def describe():
         pass
     return (f'machine: {cpu}, {os.cpu_count()} cores{mem}, Python {platform.python_version()},'
             f' numpy {np.__version__}')
+
+
+def cpu_ticks() -> list[int] | None:
+    """/proc/stat's first line (user ... steal jiffies of all cores), or None off Linux."""
+    try:
+        with open('/proc/stat') as f:
+            return [int(x) for x in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+
+
+def steal_percent(before: list[int] | None, after: list[int] | None) -> float:
+    """Share of the machine's CPU time the hypervisor gave to other guests in between: on a
+    shared VM the same run is that much slower in wall time (CPU seconds are not)."""
+    if before is None or after is None:
+        return float('nan')
+    d = [b - a for a, b in zip(before, after, strict=True)]
+    return 100.0 * d[7] / max(sum(d), 1)

@@ -59,6 +59,10 @@ class Plan:
     body_sizes: tuple = (10, 50, 100)
     body_iterations: int = 2000
     body_seeds: tuple = tuple(range(8))
+    calib_trials: int = 500
+    calib_batch: int = 16
+    calib_seeds: int = 10
+    calib_scan_points: int = 9
 
     def describe(self):
         """Plain dict for the report and run.json."""
@@ -80,7 +84,8 @@ def make_plan(seeds=20, quick=False):
                           'dropout': (0.0, 0.3)},
             scale_sizes=(100, 300), scale_iterations=50, scale_budget=10.0,
             ros_seeds=(0,), ros_iterations=300, body_sizes=(10,), body_iterations=300,
-            body_seeds=s[:2])
+            body_seeds=s[:2], calib_trials=8, calib_batch=4, calib_seeds=2,
+            calib_scan_points=2)
     s = tuple(range(seeds))
     return Plan(
         quick=False, seeds=s, sizes=tuple(range(5, 101, 5)), iterations=2000,

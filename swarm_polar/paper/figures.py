@@ -391,7 +391,59 @@ def bodies(tables, directory):
     return [_save(fig, directory, 'bodies.png')]
 
 
-ALL = (aggregation, flocking, rendezvous, sensitivity, robustness, scalability, ros, bodies)
+def _pareto(x, y):
+    """Indices of the points no other point beats in both x and y (the lower the better)."""
+    order = np.lexsort((y, x))
+    front, best = [], np.inf
+    for k in order:
+        if y[k] < best:
+            front.append(k)
+            best = y[k]
+    return front
+
+
+def calibration(tables, directory):
+    """The calibration: history, importances, rendezvous time against spread, the scans."""
+    trials = tables.get('calibration_trials')
+    if not trials:
+        return []
+    fig, axes = plt.subplots(2, 2, figsize=(12, 9))
+    loss = column(trials, 'total_loss')
+    axes[0, 0].plot(loss, '.', color='0.6', label='trial')
+    axes[0, 0].plot(np.minimum.accumulate(loss), color='C3', label='best so far')
+    axes[0, 0].set(xlabel='trial', ylabel='total loss (sum of the objectives)', yscale='log',
+                   title='optimisation history')
+    axes[0, 0].legend()
+    imp = tables.get('calibration_importance') or []
+    axes[0, 1].barh([r['parameter'] for r in imp], [r['importance'] for r in imp])
+    axes[0, 1].set(xlabel='importance for the total loss', title='parameter importances')
+    for n, colour in ((10, 'C0'), (100, 'C1')):
+        t = column(trials, f'measured.rendezvous_time_n{n}')
+        r = column(trials, f'measured.spread_ratio_n{n}')
+        axes[1, 0].plot(t, r, '.', color=colour, alpha=0.3)
+        front = _pareto(t, r)
+        axes[1, 0].plot(t[front], r[front], '-o', color=colour, label=f'N = {n}: Pareto front')
+    for target, colour in ((403.9, 'C0'), (256.3, 'C1')):
+        axes[1, 0].plot([target], [0.0], '*', ms=16, color=colour, mec='k')
+    axes[1, 0].set(xlabel='rendezvous time [s]', ylabel='arrival spread / rendezvous time',
+                   title='rendezvous time against arrival spread (stars: the paper)')
+    axes[1, 0].legend()
+    scan = tables.get('calibration_scan') or []
+    for name in values(scan, 'parameter'):
+        rows = [r for r in where(scan, parameter=name) if np.isfinite(r['value'])]
+        best = [r['value'] for r in rows if r['at_best'] in (True, 'True')][0]
+        rows.sort(key=lambda r: r['value'])
+        axes[1, 1].plot([r['value'] / best for r in rows], [r['total_loss'] for r in rows],
+                        marker='.', label=name)
+    axes[1, 1].set(xscale='log', xlabel='value / best value', ylabel='total loss',
+                   title='the loss along each parameter through the optimum')
+    axes[1, 1].legend(fontsize=8)
+    fig.suptitle('Which unreported parameters reproduce the paper')
+    return [_save(fig, directory, 'calibration.png')]
+
+
+ALL = (aggregation, flocking, rendezvous, sensitivity, robustness, scalability, ros, bodies,
+       calibration)
 
 
 def draw_all(tables, directory):

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 
+from swarm_polar.paper import calibration_report
 from swarm_polar.paper.data import cell, column, stats, values, where
 from swarm_polar.paper.experiments import PAPER
 
@@ -404,6 +405,7 @@ def write(path, tables, header, ros_note=''):
              _rendezvous_section(tables), _sensitivity_section(tables),
              _robustness_section(tables), _scalability_section(tables),
              _ros_section(tables, ros_note), _bodies_section(tables),
+             calibration_report.section(tables),
              '## Where we differ from the paper, and why\n', _differences(tables)]
     path.write_text('\n'.join(p for p in parts if p))
 

@@ -12,10 +12,8 @@ import time as wallclock
 from swarm_polar import __version__
 from swarm_polar.core.errors import InputError
 from swarm_polar.machine import describe
-from swarm_polar.paper import experiments, figures, report
+from swarm_polar.paper import STUDIES, experiments, figures, report
 
-STUDIES = ('aggregation', 'rendezvous', 'flocking', 'sensitivity', 'robustness', 'scalability',
-           'bodies')
 
 
 def prepare(out, force=False):
@@ -33,8 +31,43 @@ def prepare(out, force=False):
     return out
 
 
+def _study(name):
+    """The function of one study (the calibration has a module of its own)."""
+    if name == 'calibration':
+        from swarm_polar.paper.calibration import calibration
+        return calibration
+    return getattr(experiments, name)
+
+
+def _previous(out):
+    """What an earlier run in DIR left: its plan.json (empty if none)."""
+    path = out / 'data' / 'plan.json'
+    return json.loads(path.read_text()) if path.exists() else {}
+
+
+def _run_studies(out, plan, progress, studies, ros_runs):
+    """Run the studies (and the ROS subset); returns (table names, seconds per study)."""
+    tables, seconds = {}, {}
+    for name in studies:
+        start = wallclock.perf_counter()
+        tables.update(_study(name)(plan, progress))
+        seconds[name] = wallclock.perf_counter() - start
+        experiments.write_tables(out / 'data', tables)
+    if ros_runs is not None:
+        start = wallclock.perf_counter()
+        tables.update(ros_runs.ros_subset(plan, out / 'ros', progress))
+        seconds['ros'] = wallclock.perf_counter() - start
+        experiments.write_tables(out / 'data', tables)
+    return sorted(tables), seconds
+
+
 def run(out, seeds=20, quick=False, ros=False, force=False, quiet=False, studies=STUDIES):
-    """Run the plan; returns (path of REPORT.md, tables as read back, figure names)."""
+    """
+    Run the plan; returns (path of REPORT.md, tables as read back, figure names).
+
+    With a subset of the studies, the others' tables are the ones an earlier run left in
+    DIR/data (the report says which studies this run made).
+    """
     out = prepare(out, force)
     plan = experiments.make_plan(seeds, quick)
     ros_runs = None
@@ -42,21 +75,34 @@ def run(out, seeds=20, quick=False, ros=False, force=False, quiet=False, studies
         from swarm_polar.paper import ros_runs
         ros_runs.check_available()
     progress = experiments.Progress(quiet)
-    start = wallclock.perf_counter()
-    tables = {}
-    for name in studies:
-        tables.update(getattr(experiments, name)(plan, progress))
-        experiments.write_tables(out / 'data', tables)
-    note = ('Not run: `swarm-polar paper --ros` runs it (needs ROS 2 Jazzy rclpy; '
-            'about a minute per run).')
-    if ros_runs is not None:
-        tables.update(ros_runs.ros_subset(plan, out / 'ros', progress))
-        experiments.write_tables(out / 'data', tables)
-    wall = wallclock.perf_counter() - start
+    previous = _previous(out) if tuple(studies) != STUDIES else {}
+    names, seconds = _run_studies(out, plan, progress, studies, ros_runs)
+    earlier = previous.get('study_seconds') or (
+        {'earlier studies': previous['wall_seconds']} if previous else {})
+    seconds = {**earlier, **seconds}
+    names = sorted(set(names) | set(previous.get('tables', [])))
     progress.stage('figures and report')
-    read = {name: experiments.read_table(out / 'data' / f'{name}.csv') for name in tables}
-    names = figures.draw_all(read, out / 'figures')
-    header = {
+    read = {name: experiments.read_table(out / 'data' / f'{name}.csv') for name in names
+            if (out / 'data' / f'{name}.csv').exists()}
+    figure_names = figures.draw_all(read, out / 'figures')
+    report.write(out / 'REPORT.md', read, _header(plan, quick, seconds, studies),
+                 ros_note=ROS_NOTE)
+    (out / 'data' / 'plan.json').write_text(json.dumps(
+        {'plan': plan.describe(), 'wall_seconds': sum(seconds.values()),
+         'study_seconds': seconds, 'figures': figure_names, 'tables': sorted(read)},
+        indent=1, default=str) + '\n')
+    return out / 'REPORT.md', read, figure_names
+
+
+ROS_NOTE = ('Not run: `swarm-polar paper --ros` runs it (needs ROS 2 Jazzy rclpy; about a '
+            'minute per run).')
+
+
+def _header(plan, quick, seconds, studies):
+    """The report's set-up lines."""
+    wall = ', '.join(f'{k} {v:.0f} s' for k, v in seconds.items())
+    made = '' if tuple(studies) == STUDIES else f' (this run made: {", ".join(studies)})'
+    return {
         'swarm_polar': __version__,
         'plan': ('quick (reduced sizes, seeds and iterations)' if quick else 'full')
         + f'; seeds {plan.seeds[0]}..{plan.seeds[-1]} ({len(plan.seeds)})',
@@ -64,11 +110,6 @@ def run(out, seeds=20, quick=False, ros=False, force=False, quiet=False, studies
         'iterations': f'{plan.iterations} (flocking {plan.flock_iterations}), t_s = 0.22 s, '
                       '80 x 80 m, uniform random initial postures',
         'parameters': 'the defaults of docs/PARAMETERS.md (flocking: sensing radius inf)',
-        'wall time of the experiments': f'{wall:.0f} s',
+        'wall time of the experiments': f'{sum(seconds.values()):.0f} s ({wall}){made}',
         describe().split(':', 1)[0]: describe().split(':', 1)[1].strip(),
     }
-    report.write(out / 'REPORT.md', read, header, ros_note=note)
-    (out / 'data' / 'plan.json').write_text(json.dumps(
-        {'plan': plan.describe(), 'wall_seconds': wall, 'figures': names,
-         'tables': sorted(tables)}, indent=1, default=str) + '\n')
-    return out / 'REPORT.md', read, names

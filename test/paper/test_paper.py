@@ -26,6 +26,7 @@ SECTIONS = ['## Set-up', '## Comparison with the numbers the paper reports',
             '## Scalability: N = 100 ... 10,000',
             '## The ROS 2 swarm subset (N = 10, aggregation and rendezvous)',
             '## Bodies and collision avoidance (not in the paper)',
+            '## Which unreported parameters reproduce the paper',
             '## Where we differ from the paper, and why']
 
 
@@ -201,6 +202,53 @@ def test_bodies_study_is_recomputed_from_the_data(paper):
                     variant='bodies + avoidance')
         assert plain.mean() > 0 and safe.mean() <= 0.1 * plain.mean()
     assert 'collisions per robot-minute' in section(text, SECTIONS[9])
+
+
+def _tables(text):
+    """Every markdown table of a text: a list of (header, rows)."""
+    out, current = [], []
+    for line in text.splitlines() + ['']:
+        if line.startswith('|'):
+            current.append([c.strip() for c in line.strip('|').split('|')])
+        elif current:
+            out.append((current[0], current[2:]))
+            current = []
+    return out
+
+
+def test_calibration_section_is_recomputed_from_the_data(paper):
+    out, text = paper
+    part = section(text, SECTIONS[10])
+    trials = data(out, 'calibration_trials')
+    best = min(trials, key=lambda r: (float(r['total_loss']), int(r['trial'])))
+    assert f'{len(trials)} trials' in part and f"Best trial: {best['trial']} " in part
+    space, targets, scan, rerun = _tables(part)
+    for name, _, value, _ in space[1]:           # the best fit is the best trial's
+        assert float(value) == pytest.approx(float(best[name]), rel=1e-3)
+    rows = {r['target']: r for r in data(out, 'calibration_targets')}
+    for target, _, paper_value, fit, loss, verdict in targets[1]:
+        assert float(fit) == pytest.approx(float(best[f'measured.{target}']), rel=1e-3)
+        assert float(loss) == pytest.approx(float(rows[target]['loss']), rel=1e-2, abs=1e-9)
+        assert float(loss) == pytest.approx(float(best[f'loss.{target}']), rel=1e-2, abs=1e-9)
+        assert verdict == ('yes' if float(rows[target]['loss']) <= 0.1 else 'no')
+    scans = data(out, 'calibration_scan')
+    for name, _, at_best, low, high in scan[1]:
+        losses = pick(scans, 'total_loss', parameter=name)
+        assert float(low) == pytest.approx(losses.min(), rel=1e-2)
+        assert float(high) == pytest.approx(losses.max(), rel=1e-2)
+        assert float(at_best) == pytest.approx(float(best['total_loss']), rel=1e-2)
+    runs = data(out, 'calibration_rerun')
+    for row in rerun[1]:
+        m = {'behaviour': row[0], 'robots': row[1], 'setting': row[2]}
+        keys = (('rendezvous_time', 'arrival_spread') if row[0] == 'rendezvous'
+                else ('main_aggregate', 'average_distance'))
+        cells = row[3:5] if row[0] == 'rendezvous' else row[5:7]
+        for key, cell in zip(keys, cells, strict=True):
+            assert_cell(cell, pick(runs, key, **m))
+    # The defaults' rows are the rendezvous and aggregation sections' runs.
+    plain = data(out, 'rendezvous')
+    assert_cell(rerun[1][0][3], pick(plain, 'timing.rendezvous_time', robots='10'))
+    assert (out / 'figures' / 'calibration.png').stat().st_size > 10_000
 
 
 def test_ros_subset_is_recomputed_from_the_recordings(paper):
