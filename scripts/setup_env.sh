@@ -11,6 +11,20 @@ STAMPS="$VENV/.swarm_polar"
 
 say() { echo "[setup] $*" >&2; }
 
+# The multi-host tests' network tools (Debian packages): network namespaces (iproute2) and
+# fault injection (nftables). Installed when missing and the machine lets us (root, apt).
+if ! command -v nft >/dev/null 2>&1 || ! command -v ip >/dev/null 2>&1; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    say "installing iproute2 and nftables (multi-host tests)"
+    (apt-get install -y --no-install-recommends iproute2 nftables >/dev/null 2>&1 \
+      || { apt-get update -qq >/dev/null 2>&1 \
+           && apt-get install -y --no-install-recommends iproute2 nftables >/dev/null 2>&1; }) \
+      || say "could not install iproute2/nftables: the multi-host tests will fail"
+  else
+    say "iproute2/nftables missing and not root with apt: the multi-host tests will fail"
+  fi
+fi
+
 if [ ! -x "$VENV/bin/python" ]; then
   say "creating $VENV"
   "$PY" -m venv "$VENV"

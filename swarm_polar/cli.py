@@ -159,6 +159,13 @@ def cmd_calibrate(args):
     return cli.run(args)
 
 
+def cmd_dds_profile(args):
+    """Write the foreign-traffic guard's Fast DDS profile (swarm_polar/guard.py)."""
+    from swarm_polar import guard
+    argv = ['--robots', str(args.robots)] + (['--out', args.out] if args.out else [])
+    return guard.main(argv)
+
+
 def _add_sim(verbs):
     sim = verbs.add_parser('sim', help='simulate on the batch engine (no ROS)',
                            description='Simulate swarms on the batch engine and print metrics.')
@@ -209,13 +216,29 @@ def _add_paper(verbs):
     pap.set_defaults(func=cmd_paper)
 
 
-def _add_calibrate(verbs):
+def _add_calibrate_and_dds(verbs):
     from swarm_polar.calibrate.cli import add_arguments
     cal = verbs.add_parser('calibrate', help="search the paper's unreported parameters",
                            description='Search the parameters the paper does not give for '
                            'the setting that best reproduces a target (optuna TPE).')
     add_arguments(cal, positive_int)
     cal.set_defaults(func=cmd_calibrate)
+    dds = verbs.add_parser('dds-profile', help="the guard's Fast DDS profile, for ROS tools",
+                           description='Write the Fast DDS profile that gives the robot topics '
+                           'EXCLUSIVE ownership (what every swarm_polar node uses), so that '
+                           'ros2 topic echo/pub can use them: export '
+                           'FASTRTPS_DEFAULT_PROFILES_FILE=FILE.')
+    dds.add_argument('--robots', type=positive_int, required=True, metavar='N')
+    dds.add_argument('--out', metavar='FILE.xml', help='default: standard output')
+    dds.set_defaults(func=cmd_dds_profile)
+    srv = verbs.add_parser('discovery-server', help='a Fast DDS Discovery Server (several hosts)',
+                           description='Run the Fast DDS Discovery Server that comes with the '
+                           'rmw wheel; point every node at it with ROS_DISCOVERY_SERVER.')
+    srv.add_argument('--address', default='0.0.0.0', help='address to listen on')
+    srv.add_argument('--port', type=positive_int, default=11811)
+    srv.add_argument('--id', type=int, default=0,
+                     help="this server's position in ROS_DISCOVERY_SERVER (default 0)")
+    srv.set_defaults(func=cmd_discovery_server)
 
 
 def cmd_discovery_server(args):
@@ -237,7 +260,7 @@ def build_parser():
     _add_sim(verbs)
     _add_replay_and_inspect(verbs)
     _add_paper(verbs)
-    _add_calibrate(verbs)
+    _add_calibrate_and_dds(verbs)
     return parser
 
 

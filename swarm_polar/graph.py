@@ -56,6 +56,15 @@ def absolute(topic: str) -> str:
     return topic if topic.startswith('/') else '/' + topic
 
 
+def parse_indices(text: str) -> list[int]:
+    """Robot indices from '0,1,5-7' -> [0, 1, 5, 6, 7] (ValueError when malformed)."""
+    out = []
+    for part in text.split(','):
+        lo, _, hi = part.partition('-')
+        out.extend(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
 def robot_name(i: int) -> str:
     """Name (relative namespace) of robot i in both engines: robot_<i>."""
     return f'robot_{i}'

@@ -95,3 +95,87 @@ def clock_reached(t, timeout=60.0):
         return probe.wait_for(t, timeout=timeout)
     finally:
         probe.close()
+
+
+class Hosts:
+    """
+    Network namespaces as hosts: host k is namespace `<prefix>h<k>` with the address
+    10.213.<net>.<k + 1>/24 on a veth joined to one bridge (no address of its own, no other
+    port), so traffic reaches only these namespaces. Faults are nftables rules inside a host.
+    A `with` block (or close()) removes everything, also when the test fails.
+    """
+
+    _made = itertools.count()
+
+    def __init__(self, count, tag=None):
+        # Names of their own for every instance: a namespace's veths go away asynchronously.
+        tag = (os.getpid() * 7 + next(Hosts._made)) % 9000 if tag is None else tag
+        self.prefix, self.net = f'sp{tag}', tag % 250
+        self.bridge = f'{self.prefix}br'
+        self.names = [f'{self.prefix}h{k}' for k in range(count)]
+        self.addresses = [f'10.213.{self.net}.{k + 1}' for k in range(count)]
+
+    def __enter__(self):
+        try:
+            self._create()
+        except BaseException:
+            self.close()
+            raise
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    @staticmethod
+    def _ip(*args, netns=None):
+        cmd = ['ip', *(['netns', 'exec', netns, 'ip'] if netns else []), *args]
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+
+    def _create(self):
+        self._ip('link', 'add', 'name', self.bridge, 'type', 'bridge')
+        self._ip('link', 'set', self.bridge, 'up')
+        for k, (name, address) in enumerate(zip(self.names, self.addresses, strict=True)):
+            outer, inner = f'{self.prefix}v{k}', f'{self.prefix}p{k}'
+            self._ip('netns', 'add', name)
+            self._ip('link', 'add', outer, 'type', 'veth', 'peer', 'name', inner)
+            self._ip('link', 'set', inner, 'netns', name)
+            self._ip('link', 'set', outer, 'master', self.bridge)
+            self._ip('link', 'set', outer, 'up')
+            self._ip('link', 'set', 'lo', 'up', netns=name)
+            self._ip('addr', 'add', f'{address}/24', 'dev', inner, netns=name)
+            self._ip('link', 'set', inner, 'up', 'multicast', 'on', netns=name)
+            self._ip('route', 'add', '224.0.0.0/4', 'dev', inner, netns=name)
+
+    def close(self):
+        """Delete the veths (both ends at once), the namespaces and the bridge."""
+        for k in range(len(self.names)):
+            subprocess.run(['ip', 'link', 'del', f'{self.prefix}v{k}'], capture_output=True)
+        for name in self.names:
+            subprocess.run(['ip', 'netns', 'del', name], capture_output=True)
+        subprocess.run(['ip', 'link', 'del', self.bridge], capture_output=True)
+
+    def popen(self, k, cmd, env, **kwargs):
+        """Start cmd in host k."""
+        return subprocess.Popen(['ip', 'netns', 'exec', self.names[k], *cmd], env=env,
+                                **kwargs)
+
+    def nft(self, k, script):
+        """Run an nftables script in host k."""
+        subprocess.run(['ip', 'netns', 'exec', self.names[k], 'nft', '-f', '-'], input=script,
+                       check=True, capture_output=True, text=True)
+
+    def loss(self, k, percent):
+        """Drop `percent`% of the packets host k receives from the others, at random."""
+        self.nft(k, 'table inet faults {\n chain input { type filter hook input priority 0;\n'
+                    f'  iifname != "lo" numgen random mod 100 < {int(percent)} drop\n }}\n}}\n')
+
+    def partition(self, k):
+        """Cut host k off: every packet to or from another host is dropped."""
+        self.nft(k, 'table inet cut {\n'
+                    ' chain input { type filter hook input priority 0; iifname != "lo" drop; }\n'
+                    ' chain output { type filter hook output priority 0; oifname != "lo" drop; }\n'
+                    '}\n')
+
+    def heal(self, k):
+        """Undo partition(k)."""
+        self.nft(k, 'delete table inet cut\n')

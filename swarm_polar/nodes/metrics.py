@@ -35,12 +35,15 @@ from std_msgs.msg import Float64MultiArray, String
 from swarm_polar import graph
 from swarm_polar.core import behaviours
 from swarm_polar.core.params import SwarmParams
+from swarm_polar.nodes.rejections import Rejections
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.recording import mcap_io
 from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
+
+MAX_STEP = 2 ** 31 - 1    # an event's step beyond this is malformed (its stamp would overflow)
 
 EXTRA_WAIT = 30.0   # s at most before observing without some --topics (world start_timeout 60)
 SETTLE = 0.5        # s after the expected --topics are matched before observing
@@ -59,10 +62,12 @@ class MetricsNode(Node):
         super().__init__('metrics', **kwargs)
         self.params = node_params.declare(self, SwarmParams)
         self.writer = mcap_io.RunWriter(output, force=force)
+        self.rejections = Rejections(self.get_logger().warning)
         self.recorder = StepRecorder(self.writer, self.params, 'ros')
         self.alive = [True] * self.params.robots
         self.poses_seen = 0
         self.poses_wire = wire.TableDecoder(graph.POSE_COLUMNS, graph.ROBOT_ROWS)
+        self.commands_wire = wire.TableDecoder(graph.COMMAND_COLUMNS, graph.ROBOT_ROWS)
         self.commands_seen = 0
         self.sim_ns = 0
         self.finished = False
@@ -96,35 +101,60 @@ class MetricsNode(Node):
 
     def on_clock(self, data):
         """Record /clock (log time = the clock it carries)."""
-        msg = deserialize_message(data, ClockMsg)
-        self.sim_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        try:
+            msg = deserialize_message(data, ClockMsg)
+        except RuntimeError as err:     # rclpy's RMWError: not a Clock
+            self.rejections('/clock', f'malformed /clock ignored: {err}')
+            return
+        self.sim_ns = max(0, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
         self.writer.write_cdr(mcap_io.CLOCK, mcap_io.TYPES[mcap_io.CLOCK], data, self.sim_ns)
 
     def on_poses(self, data):
         """Record ground truth, compute and publish the step's metrics, record TF."""
+        try:
+            poses = self.poses_wire.decode(data)
+            if poses.shape != (self.params.robots, len(graph.POSE_COLUMNS)):
+                raise ValueError(f'{poses.shape[0]} rows, expected {self.params.robots}')
+        except ValueError as err:
+            self.rejections('swarm/poses', f'malformed swarm/poses ignored: {err}')
+            return
         step = self.poses_seen
         self.poses_seen += 1
         ns = stamp_ns(step, self.params.t_s)
         self.writer.write_cdr(mcap_io.POSES, mcap_io.TYPES[mcap_io.POSES], data, ns)
-        poses = self.poses_wire.decode(data)
         self.recorder.write_step(step, poses, self.alive)
         self.metrics_pub.publish(convert.table(self.recorder.last[None],
                                                self.recorder.columns, graph.METRIC_ROWS))
 
     def on_commands(self, data):
         """Record the commands the world applied (the k-th ends step k)."""
+        try:
+            self.commands_wire.decode(data)
+        except ValueError as err:
+            self.rejections('swarm/commands', f'malformed swarm/commands ignored: {err}')
+            return
         self.commands_seen += 1
         ns = stamp_ns(self.commands_seen, self.params.t_s)
         self.writer.write_cdr(mcap_io.COMMANDS, mcap_io.TYPES[mcap_io.COMMANDS], data, ns)
 
     def on_event(self, data):
         """Record an event; a failure updates the live set, 'finished' ends the recording."""
-        event = json.loads(deserialize_message(data, String).data)
-        ns = stamp_ns(event.get('step', 0), self.params.t_s)
+        try:
+            event = json.loads(deserialize_message(data, String).data)
+            step, kind = int(event.get('step', 0)), event.get('event')
+            index = int(event['index']) if kind == 'failed' else None
+            if not 0 <= step <= MAX_STEP or (index is not None
+                                             and not 0 <= index < self.params.robots):
+                raise ValueError(f'step {step}, index {index} out of range')
+        except (RuntimeError, ValueError, TypeError, KeyError, AttributeError,
+                OverflowError) as err:
+            self.rejections('swarm/events', f'malformed swarm/events ignored: {err}')
+            return
+        ns = stamp_ns(step, self.params.t_s)
         self.writer.write_cdr(mcap_io.EVENTS, mcap_io.TYPES[mcap_io.EVENTS], data, ns)
-        if event.get('event') == 'failed':
-            self.alive[event['index']] = False
-        elif event.get('event') == 'finished':
+        if kind == 'failed':
+            self.alive[index] = False
+        elif kind == 'finished':
             self.finished = True
 
     def wanted(self, topic):

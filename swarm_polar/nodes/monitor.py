@@ -28,6 +28,7 @@ from swarm_polar.sim import scenarios
 from swarm_polar.sim.batch import trackers_for
 
 PROGRESS_EVERY = 2.0   # seconds
+WORLD_GONE = 2.0       # s without a /clock publisher after which a world seen running has left
 
 
 class _State:
@@ -66,6 +67,7 @@ class Monitor:
         self.executor.add_node(self.node)
         self.started = None
         self.finished = None
+        self.gone_since = None
         self.clock = None
         self.poses_seen = 0
         self.last_poses = None   # the latest swarm/poses (bytes), for a summary after Ctrl-C
@@ -182,6 +184,8 @@ class Monitor:
                 self.say(f'spawn_swarm: the world exited (status {world.returncode}) '
                          'before the run finished')
                 return 1
+            if world is None and self.world_left(now):
+                return 0
             if timeout and now - start > timeout:
                 self.say(f'spawn_swarm: timeout after {timeout:.0f} s')
                 return 1
@@ -189,6 +193,23 @@ class Monitor:
                 last_print = now
                 self.progress(now)
         return 1
+
+    def world_left(self, now):
+        """
+        A host without the world: True once the world it saw running has had no /clock
+        publisher for WORLD_GONE s (it finished and left before its 'finished' event reached
+        this host, e.g. across a slow network; the outcome is the world host's to report).
+        """
+        if self.started is None or self.node.count_publishers(graph.CLOCK) > 0:
+            self.gone_since = None
+            return False
+        self.gone_since = self.gone_since or now
+        if now - self.gone_since < WORLD_GONE:
+            return False
+        step = round(self.sim_time / self.params.t_s)
+        self.note(f'spawn_swarm: the world left after step {step} (its outcome is reported '
+                  'where it ran)')
+        return True
 
     def note(self, text):
         """A line that only shows with progress on."""

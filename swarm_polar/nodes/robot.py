@@ -33,6 +33,7 @@ from std_msgs.msg import Float64MultiArray
 from swarm_polar import graph
 from swarm_polar.core import behaviours
 from swarm_polar.core.params import RobotParams, SwarmParams
+from swarm_polar.nodes.rejections import Rejections
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
@@ -136,6 +137,7 @@ class RobotNode(Node):
         self.rab = None
         self.compass = None
         self.pending = None
+        self.rejections = Rejections(self.get_logger().warning)
         self.batch = StepBatch() if batch is None else batch
         self.batch.join(self)
         self.last_sensing = time.monotonic()
@@ -173,8 +175,7 @@ class RobotNode(Node):
         try:
             self.rab = self.rab_wire.decode(data)
         except ValueError as err:
-            self.get_logger().warning(f'malformed rab message ignored: {err}',
-                                      throttle_duration_sec=5.0)
+            self.rejections('rab', f'malformed rab message ignored: {err}')
             return
         self.try_step()
 
@@ -184,8 +185,7 @@ class RobotNode(Node):
         try:
             compass = wire.decode_compass(data)
         except ValueError as err:
-            self.get_logger().warning(f'malformed imu message ignored: {err}',
-                                      throttle_duration_sec=5.0)
+            self.rejections('imu', f'malformed imu message ignored: {err}')
             return
         if compass[2:] == self.answered_stamp:   # the world's keepalive
             self.last_sensing = time.monotonic()

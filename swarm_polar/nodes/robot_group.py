@@ -12,18 +12,9 @@ import sys
 
 from rclpy.utilities import remove_ros_args
 
-from swarm_polar.graph import robot_name
+from swarm_polar.graph import parse_indices, robot_name
 from swarm_polar.nodes.robot import BATCH_IDLE, RobotNode, StepBatch
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
-
-
-def parse_indices(text):
-    """'0,1,5-7' -> [0, 1, 5, 6, 7]."""
-    out = []
-    for part in text.split(','):
-        lo, _, hi = part.partition('-')
-        out.extend(range(int(lo), int(hi or lo) + 1))
-    return out
 
 
 def main(argv=None):

@@ -11,6 +11,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
+from swarm_polar import guard
 from swarm_polar.core.errors import SwarmPolarError
 
 
@@ -53,10 +54,18 @@ def catch_signals(patient=False):
     return stop
 
 
+def _guard(args, label):
+    """The foreign-traffic guard's profile for this process (warns when it is off)."""
+    shield = guard.prepare(list(sys.argv if args is None else args))
+    if shield != 'on':
+        print(f'{label}: warning: foreign-traffic guard {shield}', file=sys.stderr)
+
+
 def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
               interrupted=0):
     """
-    Jazzy main(): init, build nodes, spin until done or Ctrl-C, destroy, shut down.
+    Jazzy main(): the guard's DDS profile (swarm_polar/guard.py), init, build nodes, spin
+    until done or Ctrl-C, destroy, shut down.
 
     The executor spins in slices of SLICE seconds (spin_until_future_complete on a future
     nobody completes: the EventsExecutor runs every callback of the slice in C++, ~4-5 us a
@@ -76,6 +85,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
         the Jazzy demos, 130 for a node whose work it cut short (the world before the end)
     :returns: exit status: 0, `interrupted`, or 2 for bad parameters
     """
+    _guard(args, label)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = catch_signals(patient)
     nodes = []

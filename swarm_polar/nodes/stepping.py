@@ -70,6 +70,7 @@ class Realtime:
         self.node = node
         self.deadline = world_params.deadline
         self.period = node.params.t_s / world_params.realtime_factor
+        self.command_timeout = world_params.command_timeout
         self.ticks = []
 
     def begin(self):
@@ -78,10 +79,16 @@ class Realtime:
 
     def tick(self):
         """One step with the latest commands."""
-        if self.node.state != 'running':
+        node = self.node
+        if node.state != 'running':
             return
-        self.ticks.append(time.monotonic())
-        self.node.advance()
+        now = time.monotonic()
+        self.ticks.append(now)
+        # A robot not heard from for command_timeout stands still, as a real base whose
+        # cmd_vel stopped coming (a robot cut off by the network): it moves again with its
+        # next command.
+        node.command[node.alive & (now - node.last_heard > self.command_timeout)] = 0.0
+        node.advance()
 
     def on_answer(self):
         """Answers only update the latest commands."""

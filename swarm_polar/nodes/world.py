@@ -24,7 +24,9 @@ swarm/poses carries one (N, 3) table x, y, theta per step: the first is the init
 (t = 0), the k-th after k steps; the world waits for `observers` subscribers of it (the
 spawner's monitor, the recorder) before the first step, and never drops a message to them.
 swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected',
-'collision' (with bodies: the pairs that came into contact in a step) and 'finished' events;
+'collision' (with bodies: the pairs that came into contact in a step), 'intruder' (a publisher
+on a robot's topic that is neither the robot nor the world: nodes/intruders.py) and 'finished'
+events;
 the node exits 0 after 'finished', once its observers acknowledged everything (at most
 LINGER_MAX s later; see linger_over).
 """
@@ -49,6 +51,8 @@ from swarm_polar.core.params import SwarmParams, WorldParams
 from swarm_polar.core.timebase import step_stamp
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
+from swarm_polar.nodes.intruders import Intruders
+from swarm_polar.nodes.rejections import Rejections
 from swarm_polar.nodes.runtime import die_with_parent, run_nodes
 from swarm_polar.nodes.stepping import STRATEGIES
 from swarm_polar.sim import kernels
@@ -103,7 +107,7 @@ class WorldNode(Node):
         self.answers = 0       # distinct answers (cmd_vel, broadcast) of this step so far
         self.expected = 0      # answers that complete the step
         self.last_heard = np.zeros(n)
-        self.rejected = 0
+        self.rejections = Rejections(self.get_logger().warning)
         self.state = 'waiting'
         self.sent_at = 0.0
         self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
@@ -111,12 +115,14 @@ class WorldNode(Node):
         self.run_started = None
         self.applied = np.zeros((n, 2))
         self.contacts = ContactLog(n, p.body_radius, p.t_s) if p.body_radius > 0.0 else None
+        self.intruders = Intruders(self, n, self.n_payload > 0)
         self._create_topics(n)
         self.rab_wire = wire.table_encoder(graph.rab_columns(behaviour))
         self.compass_wire = wire.CompassEncoder()
         self.poses_wire = wire.table_encoder(graph.POSE_COLUMNS, graph.ROBOT_ROWS)
         self.commands_wire = wire.table_encoder(graph.COMMAND_COLUMNS, graph.ROBOT_ROWS)
         self.timer = self.create_timer(0.02, self.on_timer)
+        self.graph_timer = self.create_timer(1.0, self.intruders.scan)
         self.get_logger().info(
             f'{p.behaviour} with {n} robots, seed {p.seed}, {p.iterations} iterations, '
             f'{self.world_params.mode}; waiting for robots')
@@ -136,11 +142,12 @@ class WorldNode(Node):
             self.imu_pubs.append(self.create_publisher(Imu, f'{name}/{graph.IMU}', qos.ROBOT))
             self.cmd_subs.append(self.create_subscription(
                 Twist, f'{name}/{graph.CMD_VEL}', lambda data, i=i: self.on_cmd(i, data),
-                qos.ROBOT, raw=True))
+                qos.ROBOT, raw=True, event_callbacks=self.intruders.callbacks(i, graph.CMD_VEL)))
             if self.n_payload:
                 self.payload_subs.append(self.create_subscription(
                     Float64MultiArray, f'{name}/{graph.BROADCAST}',
-                    lambda data, i=i: self.on_payload(i, data), qos.ROBOT, raw=True))
+                    lambda data, i=i: self.on_payload(i, data), qos.ROBOT, raw=True,
+                    event_callbacks=self.intruders.callbacks(i, graph.BROADCAST)))
 
     @property
     def alive(self):
@@ -174,13 +181,18 @@ class WorldNode(Node):
         self.event('failed', robot=name, index=int(i), reason=reason)
 
     def reject(self, i, what, why):
-        """Drop a bad message from robot i, count it, warn (throttled)."""
-        self.rejected += 1
+        """Drop a bad message from robot i: counted by cause, warned and reported on
+        swarm/events at most once a second per cause (nodes/rejections.py)."""
         name = graph.robot_name(i)
-        self.get_logger().warning(f'rejected {what} from {name}: {why} '
-                                  f'({self.rejected} rejected so far)',
-                                  throttle_duration_sec=2.0)
-        self.event('rejected', robot=name, index=int(i), topic=what, reason=why)
+        covered = self.rejections(f'{what}: {why}', f'rejected {what} from {name}: {why}')
+        if covered:
+            self.event('rejected', robot=name, index=int(i), topic=what, reason=why,
+                       count=covered)
+
+    @property
+    def rejected(self):
+        """Messages rejected so far."""
+        return self.rejections.count()
 
     # -- connection -------------------------------------------------------------------------
     def connected(self, i):
@@ -339,6 +351,8 @@ class WorldNode(Node):
         wall = time.monotonic() - (self.run_started or self.started_at)
         failed = [int(i) for i in np.flatnonzero(~self.alive)]
         self.event('finished', ok=ok, failed=failed, rejected=self.rejected,
+                   rejected_by_cause=self.rejections.by_cause(),
+                   intruders=self.intruders.found,
                    wall_seconds=wall, final_postures=self.poses.tolist(),
                    **self.stepping.timing())
         rate = self.step_index / wall if wall > 0 else math.inf

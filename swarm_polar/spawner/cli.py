@@ -44,6 +44,9 @@ def build_parser():
     add_run_options(parser, config_flags=('--params-file', '--config'))
     parser.add_argument('--processes', type=positive_int, metavar='P',
                         help='robot processes (default: one per core; P = N: one per robot)')
+    parser.add_argument('--robot-ids', metavar='IDS',
+                        help="the robots this host runs, e.g. 0-49 or 0,3,5-9 (default all; "
+                        "'' for none: a host with only the world)")
     parser.add_argument('--with-world', action='store_true',
                         help='also start the world node (the one-command run)')
     parser.add_argument('--record', metavar='RUN.mcap',
@@ -97,11 +100,28 @@ def plan(args):
     if args.with_world:   # the world waits for the monitor (and recorder) before step 0
         world_params = world_params.replace(
             observers=world_params.observers + 1 + (record is not None))
-    processes = args.processes or default_processes(params.robots)
-    if processes > params.robots:
-        msg = f'--processes {processes} is more than --robots {params.robots}'
+    ids = robot_ids(args.robot_ids, params.robots)
+    processes = args.processes or default_processes(len(ids))
+    if processes > max(len(ids), 1):
+        msg = f'--processes {processes} is more than the {len(ids)} robots of this host'
         raise SwarmPolarError(msg)
-    return Plan(params, world_params, robot_params, split(params.robots, processes), record)
+    return Plan(params, world_params, robot_params, split(ids, processes) if ids else [],
+                record)
+
+
+def robot_ids(text, robots):
+    """The robots this host runs: --robot-ids '0-49,60' (default all), each below N."""
+    if text is None:
+        return list(range(robots))
+    from swarm_polar.graph import parse_indices
+    try:
+        ids = sorted(set(parse_indices(text))) if text.strip() else []
+    except ValueError:
+        raise SwarmPolarError(f'--robot-ids {text!r}: expected e.g. 0-49 or 0,3,5-9') from None
+    if ids and (ids[0] < 0 or ids[-1] >= robots):
+        raise SwarmPolarError(f'--robot-ids {text}: robots are 0..{robots - 1} (--robots '
+                              f'{robots})')
+    return ids
 
 
 def say(text):
@@ -125,7 +145,8 @@ def run(args):
     run_plan = plan(args)
     tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
     env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),
-                                domain_id=args.domain_id, with_world=args.with_world)
+                                domain_id=args.domain_id, with_world=args.with_world,
+                                robots=run_plan.params.robots)
     params_path = os.path.join(tmp.name, 'params.yaml')
     from swarm_polar.nodes.params import overrides_yaml
     with open(params_path, 'w') as stream:
@@ -198,6 +219,8 @@ def write_summary(path, params, monitor, crashed, interrupted=False):
                                 failed=end['failed'], steps=end['step'])
     record['crashed_processes'] = [label for label, _ in crashed]
     record['rejected_messages'] = end.get('rejected', 0)
+    record['rejected_by_cause'] = end.get('rejected_by_cause', {})
+    record['intruders'] = end.get('intruders', [])
     record['steps'] = end['step']
     if interrupted:
         record['interrupted'] = True

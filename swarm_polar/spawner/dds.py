@@ -30,18 +30,19 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
 
 import os
 import random
+import sys
 import time
 
-from swarm_polar import graph
+from swarm_polar import guard
 from swarm_polar.core.errors import SwarmPolarError
 
 MANY_PROCESSES = 16
 SOCKET_BUFFER = 4 * 2 ** 20   # bytes
 ANNOUNCEMENTS = (20, 250_000_000)   # initial announcements: count, period [ns]
-HEARTBEAT = 50_000_000        # ns, writers of SWARM_WRITERS
-SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
 TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
+# Discovery beyond this host: the localhost profile (127.0.0.1 only) must stay out of its way.
+OFF_HOST = ('ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER')
 RANGE_ENV = 'ROS_AUTOMATIC_DISCOVERY_RANGE'
 _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -69,6 +70,7 @@ _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>{writers}
+{guard}
   </profiles>
 </dds>
 """
@@ -84,43 +86,43 @@ _DISCOVERY = """
               <period><sec>0</sec><nanosec>{period}</nanosec></period>
             </initialAnnouncements>
           </discovery_config>"""
-_WRITER = """
-    <data_writer profile_name="{topic}">
-      <times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod></times>
-    </data_writer>"""
 
 
-def localhost_profile(shared_memory, announce):
+def localhost_profile(shared_memory, announce, robots=0):
     """
     The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, shared
-    memory if asked, the longer initial announcements if asked, the swarm writers' heartbeat.
+    memory if asked, the longer initial announcements if asked, the swarm writers' heartbeat,
+    and the foreign-traffic guard's entries for the run's robots (swarm_polar/guard.py).
     """
     count, period = ANNOUNCEMENTS
     return _PROFILE.format(
+        guard=guard.entries(robots, heartbeat=False) if robots else '',
         buffer=SOCKET_BUFFER,
         shm_descriptor=_SHM_DESCRIPTOR if shared_memory else '',
         shm_transport='\n          <transport_id>swarm_polar_shm</transport_id>'
         if shared_memory else '',
         discovery=_DISCOVERY.format(count=count, period=period) if announce else '',
-        writers=''.join(_WRITER.format(topic=t, period=HEARTBEAT) for t in SWARM_WRITERS))
+        writers=guard.swarm_writers())
 
 
-def use_localhost_profile(env, path, shared_memory, announce):
+def use_localhost_profile(env, path, shared_memory, announce, robots=0):
     """
     Give env's participants localhost_profile() (written to path), if its discovery range is
-    LOCALHOST and the user chose no transports of their own; otherwise leave env alone.
+    LOCALHOST, the user chose no transports of their own and no discovery beyond the host
+    (static peers, a discovery server); otherwise leave env alone.
     Returns whether it did.
     """
-    if env.get(RANGE_ENV) != 'LOCALHOST' or TRANSPORT_SETTINGS & set(env):
+    if env.get(RANGE_ENV) != 'LOCALHOST' or TRANSPORT_SETTINGS & set(env) \
+            or any(env.get(k) for k in OFF_HOST):
         return False
     with open(path, 'w') as stream:
-        stream.write(localhost_profile(shared_memory, announce))
+        stream.write(localhost_profile(shared_memory, announce, robots))
     env[PROFILES_ENV] = path
     env[RANGE_ENV] = 'SYSTEM_DEFAULT'
     return True
 
 
-def environments(base, tmp, processes, domain_id=None, with_world=False):
+def environments(base, tmp, processes, domain_id=None, with_world=False, robots=0):
     """
     The environment of the children and the spawner's own (its monitor).
 
@@ -129,6 +131,7 @@ def environments(base, tmp, processes, domain_id=None, with_world=False):
     :param processes: robot processes of the run (shared memory only up to MANY_PROCESSES)
     :param domain_id: --domain-id, or None: $ROS_DOMAIN_ID, else a run-specific one if the
         spawner starts the world
+    :param robots: the run's N (the guard's entries in the children's profile)
     :returns: (children's env, the spawner's own variables to set)
     """
     env = dict(base)
@@ -139,10 +142,11 @@ def environments(base, tmp, processes, domain_id=None, with_world=False):
     elif 'ROS_DOMAIN_ID' not in env and with_world:
         env['ROS_DOMAIN_ID'] = str(random.Random(os.getpid() ^ time.time_ns()).randint(1, 101))
     env.setdefault(RANGE_ENV, 'LOCALHOST')
-    own = {k: env[k] for k in ('ROS_DOMAIN_ID', RANGE_ENV, *TRANSPORT_SETTINGS) if k in env}
+    own = {k: env[k] for k in ('ROS_DOMAIN_ID', RANGE_ENV, *TRANSPORT_SETTINGS, *OFF_HOST)
+           if k in env}
     few = processes <= MANY_PROCESSES
     use_localhost_profile(env, os.path.join(tmp, 'fastdds_children.xml'),
-                          shared_memory=few, announce=few)
+                          shared_memory=few, announce=few, robots=robots)
     # The monitor's own participant: UDP only, so that it leaves no shared-memory files
     # behind when the spawner exits without a DDS teardown (see processes.leave()).
     if not use_localhost_profile(own, os.path.join(tmp, 'fastdds_monitor.xml'),
@@ -150,3 +154,25 @@ def environments(base, tmp, processes, domain_id=None, with_world=False):
             and not TRANSPORT_SETTINGS & set(own):
         own['FASTDDS_BUILTIN_TRANSPORTS'] = 'UDPv4'   # SUBNET etc.: rmw keeps the builtins
     return env, own
+
+
+def discovery_server_command(address: str = '0.0.0.0', port: int = 11811,
+                             server_id: int = 0) -> tuple[list[str], dict]:
+    """
+    The command and environment of a Fast DDS Discovery Server from the rmw wheel
+    (`fast-discovery-server`, next to the venv's python): its libraries are in the venv's lib
+    and the wheel's `ros_fastrtps.libs`, which it finds only through LD_LIBRARY_PATH.
+    """
+    import shutil
+    import sysconfig
+    binary = os.path.join(os.path.dirname(sys.executable), 'fast-discovery-server')
+    if not os.path.exists(binary):
+        binary = shutil.which('fast-discovery-server') or ''
+    if not binary:
+        raise SwarmPolarError('fast-discovery-server not found (it comes with the '
+                              'ros-jazzy-rclpy[fastrtps] wheels, or a ROS 2 install)')
+    libs = [os.path.join(sys.prefix, 'lib'),
+            os.path.join(sysconfig.get_paths()['purelib'], 'ros_fastrtps.libs')]
+    env = dict(os.environ)
+    env['LD_LIBRARY_PATH'] = ':'.join(libs + [p for p in [env.get('LD_LIBRARY_PATH')] if p])
+    return [binary, '-i', str(server_id), '-l', address, '-p', str(port)], env

@@ -24,14 +24,26 @@ def default_processes(robots):
 
 
 def split(robots, processes):
-    """Robot indices of each process, as contiguous blocks of near-equal size."""
-    base, extra = divmod(robots, processes)
+    """
+    Robot indices of each process, as blocks of near-equal size.
+
+    :param robots: N (robots 0..N-1) or the indices this host owns, in order
+    """
+    ids = list(range(robots)) if isinstance(robots, int) else list(robots)
+    base, extra = divmod(len(ids), processes)
     out, start = [], 0
     for k in range(processes):
         size = base + (1 if k < extra else 0)
-        out.append(list(range(start, start + size)))
+        out.append(ids[start:start + size])
         start += size
     return [b for b in out if b]
+
+
+def indices_text(group):
+    """'0-49' for a contiguous block, else '0,2,7' (what robot_group --indices takes)."""
+    if group == list(range(group[0], group[-1] + 1)):
+        return f'{group[0]}-{group[-1]}'
+    return ','.join(str(i) for i in group)
 
 
 class Swarm:
@@ -47,8 +59,8 @@ class Swarm:
             self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
         for group in groups:
             cmd = ['-m', 'swarm_polar.nodes.robot_group',
-                   '--indices', f'{group[0]}-{group[-1]}', *(['--lean'] if lean else []), *ros]
-            self.start(f'robots {group[0]}-{group[-1]}', cmd)
+                   '--indices', indices_text(group), *(['--lean'] if lean else []), *ros]
+            self.start(f'robots {indices_text(group)}', cmd)
 
     def start(self, label, args):
         """Start one child in its own session (Ctrl-C reaches only the spawner)."""

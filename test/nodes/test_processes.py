@@ -253,7 +253,11 @@ def test_installed_nodes_run_the_ros2_run_way(tmp_path, ros_env):
 def test_bad_options_are_one_line_errors(ros_env):
     r = subprocess.run(SPAWN + ['--robots', '3', '--processes', '5'], env=ros_env,
                        capture_output=True, text=True, timeout=30)
-    assert r.returncode == 2 and '--processes 5 is more than --robots 3' in r.stderr
+    assert r.returncode == 2 and '--processes 5 is more than the 3 robots' in r.stderr
+    for ids, message in (('2-5', 'robots are 0..3'), ('a-b', 'expected e.g. 0-49')):
+        r = subprocess.run(SPAWN + ['--robots', '4', '--robot-ids', ids], env=ros_env,
+                           capture_output=True, text=True, timeout=30)
+        assert r.returncode == 2 and message in r.stderr and r.stderr.count('\n') == 1
     r = subprocess.run(SPAWN + ['--set', 'deadline=-1'], env=ros_env, capture_output=True,
                        text=True, timeout=30)
     assert r.returncode == 2 and "'deadline'" in r.stderr and 'Traceback' not in r.stderr

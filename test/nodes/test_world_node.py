@@ -126,8 +126,12 @@ def test_world_rejects_non_finite_commands_and_applies_wheel_limits(ctx):
     assert world.rejected == 3 and world.alive.all()
     assert np.all(np.isfinite(world.poses))
     rejected = [e for e in fake.events if e['event'] == 'rejected']
-    assert [e['step'] for e in rejected] == [0, 1, 2]
-    assert 'malformed Twist' in rejected[2]['reason']
+    # One event per cause and second: the inf of step 1 is the NaN's cause again, counted.
+    assert [e['step'] for e in rejected] == [0, 2]
+    assert 'malformed Twist' in rejected[1]['reason']
+    causes = world.rejections.by_cause()
+    assert causes['cmd_vel: non-finite velocity (robot stands still this step)'] == 2
+    assert sum(causes.values()) == 3
     assert np.array_equal(world.applied[0], [0.5, 0.2])   # the last, good answer was applied
     # 100 m/s is cut to the wheel limit (v_max = 1.025 m/s).
     assert np.abs(world.applied[:, 0]).max() <= world.params.v_max + 1e-12

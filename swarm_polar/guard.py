@@ -1,0 +1,141 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Foreign traffic on the robots' topics, kept out by DDS itself: exclusive ownership.
+
+Anyone on a ROS domain can publish on any topic. Every swarm_polar process therefore gives the
+DDS writers and readers of the per-robot topics (rab, imu, cmd_vel and broadcast of robot_0 ..
+robot_{N-1}) EXCLUSIVE ownership, through Fast DDS XML profiles named after the topics (which
+rmw_fastrtps looks up by topic name). DDS matches a writer with a reader only when their
+ownership kinds agree, so a publisher with ROS 2's default QoS (SHARED ownership: `ros2 topic
+pub`, any node outside the swarm) is never matched with the world's or a robot's reader: its
+messages are not delivered at all, and the reader gets an incompatible-QoS event, which the
+world reports as an 'intruder' event. (rclpy Jazzy's message info carries no publisher GID, so
+a node cannot tell whose message it took; the graph API names the publishers of a topic, which
+the world uses to say who the intruder is.)
+
+What it cannot stop: a participant that asks for EXCLUSIVE ownership itself is matched, and
+takes a topic over when the owner's writer goes away; only DDS Security (SROS2) authenticates
+participants (docs/ARCHITECTURE.md, "Threat model").
+
+The profile comes from the spawner (its localhost profile carries the same entries) or, when a
+node is started on its own with no Fast DDS profile, from `prepare`, which writes one for the
+run's N robots before rclpy starts. SWARM_POLAR_GUARD=0 turns it off (plain ROS 2 QoS, e.g. to
+`ros2 topic echo` a robot's topic without the profile; `swarm-polar dds-profile` writes the
+profile for such tools).
+"""
+
+import atexit
+import os
+import sys
+import tempfile
+
+from swarm_polar import graph
+
+MARKER = '<!-- swarm_polar guard -->'
+GUARD_ENV = 'SWARM_POLAR_GUARD'
+PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
+ROBOT_TOPICS = (graph.RAB, graph.IMU, graph.CMD_VEL, graph.BROADCAST)
+HEARTBEAT = 50_000_000        # ns: every reliable writer of the swarm asks for acks this often
+SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
+_TIMES = ('<times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod>'
+          '</times>')
+_ENTRY = ('    <{kind} profile_name="/{robot}/{topic}"><qos><ownership><kind>EXCLUSIVE</kind>'
+          '</ownership></qos>{times}</{kind}>')
+_WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
+_DOCUMENT = """<?xml version="1.0" encoding="UTF-8" ?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+{entries}
+  </profiles>
+</dds>
+"""
+
+
+def entries(robots: int, heartbeat: bool = True) -> str:
+    """
+    The XML profiles of every robot topic's writers and readers: EXCLUSIVE ownership, and
+    (heartbeat) the writers' HEARTBEAT: a sample lost on a lossy link is then repaired within
+    about that, not the default 3 s, which stalled a lockstep step at every loss. (The
+    spawner's localhost profile leaves it out: nothing is lost on one host.)
+    """
+    times = _TIMES.format(period=HEARTBEAT) if heartbeat else ''
+    return '\n'.join([f'    {MARKER}'] + [
+        _ENTRY.format(kind=kind, robot=graph.robot_name(i), topic=topic,
+                      times=times if kind == 'data_writer' else '')
+        for i in range(robots) for topic in ROBOT_TOPICS
+        for kind in ('data_writer', 'data_reader')])
+
+
+def swarm_writers() -> str:
+    """Profiles of the world's swarm-level writers (/clock, swarm/*): the same heartbeat."""
+    times = _TIMES.format(period=HEARTBEAT)
+    return '\n' + '\n'.join(_WRITER.format(topic=t, times=times) for t in SWARM_WRITERS)
+
+
+def document(robots: int) -> str:
+    """A whole Fast DDS profiles file: the guard's entries and the swarm writers'."""
+    return _DOCUMENT.format(entries=entries(robots) + swarm_writers())
+
+
+def robots_in(argv: list[str], default: int = 10) -> int:
+    """The run's N from a node's command line: -p robots:=N, else its params files."""
+    from swarm_polar.core.params_file import read_sections
+    robots = None
+    for k, arg in enumerate(argv[:-1]):
+        value = argv[k + 1]
+        if arg in ('-p', '--param') and value.startswith('robots:='):
+            robots = value.split(':=', 1)[1]
+        elif arg == '--params-file' and robots is None:
+            robots = read_sections(value).get('robots', robots)
+    try:
+        return int(robots) if robots is not None else default
+    except ValueError:
+        return default
+
+
+def prepare(argv: list[str], env: dict | None = None) -> str:
+    """
+    Make sure the process about to start rclpy has the guard; returns 'on', or 'off: why'.
+    Writes a profile for the run's robots when no Fast DDS profile is set.
+    """
+    env = os.environ if env is None else env
+    if env.get(GUARD_ENV) == '0':
+        return f'off: {GUARD_ENV}=0'
+    path = env.get(PROFILES_ENV)
+    if path:
+        try:
+            with open(path) as stream:
+                mine = MARKER in stream.read()
+        except OSError:
+            mine = False
+        return 'on' if mine else f'off: {PROFILES_ENV}={path} is not a swarm_polar profile'
+    handle, path = tempfile.mkstemp(prefix='swarm_polar_guard_', suffix='.xml')
+    with os.fdopen(handle, 'w') as stream:
+        stream.write(document(robots_in(argv)))
+    atexit.register(_remove, path)
+    env[PROFILES_ENV] = path
+    return 'on'
+
+
+def _remove(path):
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`swarm-polar dds-profile --robots N [--out FILE]`: the guard's profile for ROS tools."""
+    import argparse
+    parser = argparse.ArgumentParser(prog='swarm-polar dds-profile')
+    parser.add_argument('--robots', type=int, required=True, metavar='N')
+    parser.add_argument('--out', metavar='FILE.xml', help='default: stdout')
+    args = parser.parse_args(argv)
+    text = document(max(args.robots, 0))
+    if args.out:
+        with open(args.out, 'w') as stream:
+            stream.write(text)
+    else:
+        sys.stdout.write(text)
+    return 0

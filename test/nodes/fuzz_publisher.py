@@ -1,0 +1,78 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+The fuzz tests' publisher (a process of its own, with the guard's profile, so that its
+messages reach the guarded readers): it plays the robots or the world.
+
+    python fuzz_publisher.py ROLE N        ROLE: robots | world
+
+stdin: frames `<H topic index><I length><bytes>`; each is published as it is (raw CDR). A
+frame with index 65535 is a command: b'count' prints the cmd_vel messages heard so far.
+"""
+
+import json
+import select
+import struct
+import sys
+
+import rclpy
+from geometry_msgs.msg import Twist
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray, String
+
+from swarm_polar.nodes import qos
+
+ROLE, N = sys.argv[1], int(sys.argv[2])
+
+
+def topics():
+    """(name, type) of what this role publishes, in index order."""
+    if ROLE == 'robots':
+        return [(f'/robot_{i}/{t}', kind) for i in range(N)
+                for t, kind in (('cmd_vel', Twist), ('broadcast', Float64MultiArray))]
+    out = [(f'/robot_{i}/{t}', kind) for i in range(N)
+           for t, kind in (('rab', Float64MultiArray), ('imu', Imu))]
+    return out + [('/clock', Clock), ('/swarm/poses', Float64MultiArray),
+                  ('/swarm/commands', Float64MultiArray), ('/swarm/events', String)]
+
+
+def main():
+    rclpy.init()
+    node = rclpy.create_node('fuzzer')
+    pubs = [node.create_publisher(kind, name, qos.EVENTS if name.endswith('events')
+                                  else qos.ROBOT) for name, kind in topics()]
+    heard = [0] * N
+    if ROLE == 'robots':     # look like robots to the world: read its sensing
+        for i in range(N):
+            node.create_subscription(Float64MultiArray, f'/robot_{i}/rab', lambda m: None,
+                                     qos.ROBOT, raw=True)
+            node.create_subscription(Imu, f'/robot_{i}/imu', lambda m: None, qos.ROBOT,
+                                     raw=True)
+    else:                    # hear what the robots answer
+        for i in range(N):
+            node.create_subscription(Twist, f'/robot_{i}/cmd_vel',
+                                     lambda m, i=i: heard.__setitem__(i, heard[i] + 1),
+                                     qos.ROBOT, raw=True)
+    stream = sys.stdin.buffer
+    print('ready', flush=True)
+    while True:
+        rclpy.spin_once(node, timeout_sec=0.0)
+        if not select.select([stream], [], [], 0.01)[0]:
+            continue
+        head = stream.read(6)
+        if len(head) < 6:
+            break
+        index, length = struct.unpack('<HI', head)
+        data = stream.read(length)
+        if index == 65535:
+            print(json.dumps(heard), flush=True)
+        else:
+            try:
+                pubs[index].publish(data)
+            except RuntimeError:   # RCLError: what rmw refuses to send (not valid CDR)
+                pass
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,121 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+Foreign traffic (swarm_polar/guard.py, nodes/intruders.py): a node outside the swarm that
+publishes on a robot's topic changes nothing, is named in the summary, and cannot keep a dead
+robot alive.
+"""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import psutil
+import pytest
+
+from swarm_polar import guard
+
+from helpers import batch, ClockProbe, reap, ROOT
+
+SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
+# A node with ROS 2's default QoS, as `ros2 topic pub` would be: a command, then NaN, at 50 Hz
+# on a robot's cmd_vel (as if it were the robot), or fake readings on its rab (as the world).
+INTRUDER = """
+import math, sys, time, rclpy
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Float64MultiArray
+rclpy.init()
+node = rclpy.create_node('intruder')
+topic = sys.argv[1]
+pub = node.create_publisher(Twist if topic.endswith('cmd_vel') else Float64MultiArray, topic, 10)
+for k in range(100000):
+    if topic.endswith('cmd_vel'):
+        msg = Twist()
+        msg.linear.x = 0.4 if k % 2 else math.nan
+        msg.angular.z = 1.0
+    else:
+        msg = Float64MultiArray(data=[0.5, 1.0, -1.0])
+    pub.publish(msg)
+    time.sleep(0.02)
+"""
+
+
+def _start(ros_env, out, *extra):
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
+                   '--robots', '6', '--seed', '5', '--quiet', '--json', str(out), *extra]
+    return subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+
+
+@pytest.mark.parametrize('topic', ['/robot_0/cmd_vel', '/robot_0/rab'])
+def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
+    intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, topic], env=ros_env)
+    time.sleep(1.5)                     # on the domain before the swarm
+    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '2', '--iterations', '2000')
+    try:
+        _, err = proc.communicate(timeout=180)
+    finally:
+        reap(intruder)
+        reap(proc)
+    assert proc.returncode == 0, err[-3000:]
+    ros = json.loads((tmp_path / 'ros.json').read_text())['runs'][0]
+    ref = batch(ROOT / 'config' / 'aggregation.yaml', '--robots', '6', '--seed', '5',
+                '--iterations', '2000', json_path=tmp_path / 'batch.json')['runs'][0]
+    assert np.array_equal(np.array(ros['final_postures']), np.array(ref['final_postures']))
+    assert ros['rejected_messages'] == 0          # its NaN commands never reached the world
+    assert [(i['topic'], i['node']) for i in ros['intruders']] == [(topic, '/intruder')]
+    assert f'intruder on {topic}: node /intruder' in err
+
+
+def test_a_dead_robot_is_failed_although_an_intruder_publishes_its_commands(tmp_path, ros_env):
+    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '3', '--iterations', '3000',
+                  '--set', 'deadline=2.0')
+    intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, '/robot_0/cmd_vel'],
+                                env=ros_env)
+    probe = ClockProbe()
+    try:
+        assert probe.wait_for(20.0), 'the run did not start'
+        children = psutil.Process(proc.pid).children(recursive=True)
+        victim = [c for c in children if '0-1' in ' '.join(c.cmdline())]
+        assert len(victim) == 1
+        victim[0].send_signal(signal.SIGKILL)
+        _, err = proc.communicate(timeout=180)
+    finally:
+        probe.close()
+        reap(intruder)
+        reap(proc)
+    run = json.loads((tmp_path / 'ros.json').read_text())['runs'][0]
+    assert run['failed'] == [0, 1], err[-3000:]
+    assert run['crashed_processes'] == ['robots 0-1']
+
+
+def test_the_guard_profile_covers_every_robot_topic(tmp_path):
+    text = guard.document(3)
+    for i in range(3):
+        for topic in guard.ROBOT_TOPICS:
+            for kind in ('data_writer', 'data_reader'):
+                assert f'<{kind} profile_name="/robot_{i}/{topic}">' in text
+    assert '/robot_3/' not in text and guard.MARKER in text
+    params = tmp_path / 'p.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    robots: 42\n')
+    assert guard.robots_in(['x', '--ros-args', '--params-file', str(params)]) == 42
+    assert guard.robots_in(['x', '--ros-args', '-p', 'robots:=7']) == 7
+    env = {}
+    assert guard.prepare(['x', '--ros-args', '-p', 'robots:=2'], env) == 'on'
+    with open(env[guard.PROFILES_ENV]) as stream:
+        assert guard.MARKER in stream.read()
+    assert guard.prepare([], {guard.PROFILES_ENV: str(params)}).startswith('off: ')
+    assert guard.prepare([], {guard.GUARD_ENV: '0'}) == f'off: {guard.GUARD_ENV}=0'
+
+
+@pytest.mark.parametrize('argv', [['--robots', '2'], ['--robots', '2', '--out', 'FILE']])
+def test_dds_profile_verb(tmp_path, argv):
+    argv = [str(tmp_path / 'p.xml') if a == 'FILE' else a for a in argv]
+    r = subprocess.run([sys.executable, '-m', 'swarm_polar', 'dds-profile', *argv],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    text = r.stdout if '--out' not in argv else (tmp_path / 'p.xml').read_text()
+    assert text == guard.document(2)

@@ -1,0 +1,142 @@
+# Copyright 2026 swarm_polar contributors
+# SPDX-License-Identifier: Apache-2.0
+"""
+One swarm across three hosts: network namespaces joined by a bridge (helpers.Hosts), the world
+on host 0 and three robots on each of hosts 1 and 2, a spawner on each host. Discovery by
+multicast, by static peers and through a discovery server; random loss and a partition
+injected with nftables inside the hosts.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from swarm_polar.recording import replay
+
+from helpers import batch, Hosts, new_domain, reap, ROOT
+
+SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
+CONFIG = ROOT / 'config' / 'aggregation.yaml'
+ROBOT_HOSTS = {1: '0-2', 2: '3-5'}
+
+
+@pytest.fixture
+def hosts():
+    if os.geteuid() != 0:
+        pytest.fail('the multi-host tests create network namespaces: they need root')
+    with Hosts(3) as made:
+        yield made
+
+
+def _env(hosts, discovery):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(new_domain()), ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET')
+    if discovery == 'static peers':       # no multicast: each host names the others
+        env.update(ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                   ROS_STATIC_PEERS=';'.join(hosts.addresses))
+    elif discovery == 'discovery server':
+        env['ROS_DISCOVERY_SERVER'] = f'{hosts.addresses[0]}:11811'
+    return env
+
+
+def _run(hosts, env, tmp_path, *options, record=False, during=None):
+    """The world's host and the two robot hosts; returns (world's stderr, summary)."""
+    common = ['--params-file', str(CONFIG), '--robots', '6', '--seed', '3',
+              '--domain-id', env['ROS_DOMAIN_ID'], *options]
+    extra = ['--record', str(tmp_path / 'run.mcap')] if record else []
+    procs = [hosts.popen(0, [*SPAWN, *common, '--with-world', '--robot-ids', '', *extra,
+                             '--json', str(tmp_path / 'run.json')], env,
+                         stderr=subprocess.PIPE, text=True)]
+    procs += [hosts.popen(k, [*SPAWN, *common, '--robot-ids', ids, '--quiet'], env,
+                          stderr=subprocess.PIPE, text=True)
+              for k, ids in ROBOT_HOSTS.items()]
+    try:
+        if during is not None:
+            during()
+        _, err = procs[0].communicate(timeout=150)
+        for p in procs[1:]:
+            _, robots_err = p.communicate(timeout=30)
+            assert p.returncode == 0, robots_err[-2000:]
+    finally:
+        for p in procs:
+            reap(p)
+    assert procs[0].returncode in (0, 1), err[-3000:]
+    return err, json.loads((tmp_path / 'run.json').read_text())
+
+
+def _server(hosts, env):
+    return hosts.popen(0, [sys.executable, '-m', 'swarm_polar', 'discovery-server', '--address',
+                           hosts.addresses[0]], env, stderr=subprocess.DEVNULL)
+
+
+@pytest.mark.parametrize('discovery, loss', [('multicast', 0), ('multicast', 5),
+                                             ('static peers', 0), ('discovery server', 0)])
+def test_lockstep_across_three_hosts_equals_the_batch_run(hosts, tmp_path, discovery, loss):
+    env = _env(hosts, discovery)
+    server = _server(hosts, env) if discovery == 'discovery server' else None
+    for k in range(3 if loss else 0):
+        hosts.loss(k, loss)                # every link: each host drops 5% of what it gets
+    try:
+        err, doc = _run(hosts, env, tmp_path, '--iterations', '400')
+    finally:
+        if server is not None:
+            reap(server)
+    ros = doc['runs'][0]
+    ref = batch(CONFIG, '--robots', '6', '--seed', '3', '--iterations', '400',
+                json_path=tmp_path / 'batch.json')['runs'][0]
+    assert ros['failed'] == [] and ros['steps'] == 400, err[-3000:]
+    assert np.array_equal(np.array(ros['final_postures']), np.array(ref['final_postures']))
+
+
+def test_a_partitioned_robot_host_fails_its_robots_in_lockstep(hosts, tmp_path):
+    def cut_for_five_seconds():
+        time.sleep(4.0)                    # the run is under way (about 1 s after start)
+        hosts.partition(2)
+        time.sleep(5.0)
+        hosts.heal(2)
+
+    err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '4000',
+                    '--set', 'deadline=2.0', during=cut_for_five_seconds)
+    run = doc['runs'][0]
+    assert run['failed'] == [3, 4, 5], err[-3000:]       # host 2's robots, as if killed
+    assert run['steps'] == 4000                          # and the run went on to its end
+    assert 'failed robots: [3, 4, 5]' in err
+
+
+def _longest(mask):
+    """(start, length) of the longest run of True in a 1-D bool array."""
+    best, start, k = (0, 0), None, 0
+    for k, value in enumerate(list(mask) + [False]):
+        if value and start is None:
+            start = k
+        elif not value and start is not None:
+            best = max(best, (k - start, start))
+            start = None
+    return best[1], best[0]
+
+
+def test_a_partitioned_robot_host_stops_and_rejoins_in_realtime(hosts, tmp_path):
+    def cut_for_five_seconds():
+        time.sleep(6.0)                    # start-up, then a few seconds of the run
+        hosts.partition(2)
+        time.sleep(5.0)
+        hosts.heal(2)
+
+    err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '150',
+                    '--set', 'mode=realtime', '--set', 'deadline=10.0',
+                    '--behaviour', 'rendezvous', record=True, during=cut_for_five_seconds)
+    assert doc['runs'][0]['failed'] == [], err[-3000:]   # nobody was failed: they rejoined
+    poses = replay.load(str(tmp_path / 'run.mcap'))['poses']
+    assert len(poses) == 151                             # every step recorded
+    moved = np.linalg.norm(np.diff(poses[:, :, :2], axis=0), axis=-1)     # (T - 1, N)
+    cut_off = (moved[:, 3:].max(axis=1) == 0.0) & (moved[:, :3].max(axis=1) > 0.0)
+    start, length = _longest(cut_off)
+    # Host 2's robots stood still (the world's cmd_vel watchdog: command_timeout) while the
+    # others went on, for most of the 5 s cut at 0.22 s a step ...
+    assert length >= int(3.0 / 0.22), (start, length)
+    # ... and moved again once the network healed.
+    assert moved[start + length:, 3:].max() > 0.0
