@@ -36,7 +36,11 @@ MARKER = '<!-- swarm_polar guard -->'
 GUARD_ENV = 'SWARM_POLAR_GUARD'
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
 ROBOT_TOPICS = (graph.RAB, graph.IMU, graph.CMD_VEL, graph.BROADCAST)
-HEARTBEAT = 50_000_000        # ns: every reliable writer of the swarm asks for acks this often
+HEARTBEAT = 50_000_000        # ns: the swarm writers' heartbeat on one host (the spawner's)
+# ns: every reliable writer's heartbeat beyond one host. A lost sample is repaired about a
+# heartbeat later: with 5% loss on every link, lockstep across three hosts ran at 7 steps/s
+# with 50 ms and at 17 with 10 ms (100 robots; 63 without loss, bench_hosts.py).
+OFF_HOST_HEARTBEAT = 10_000_000
 SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
 _TIMES = ('<times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod>'
           '</times>')
@@ -52,14 +56,14 @@ _DOCUMENT = """<?xml version="1.0" encoding="UTF-8" ?>
 """
 
 
-def entries(robots: int, heartbeat: bool = True) -> str:
+def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
     """
     The XML profiles of every robot topic's writers and readers: EXCLUSIVE ownership, and
-    (heartbeat) the writers' HEARTBEAT: a sample lost on a lossy link is then repaired within
+    the writers' heartbeat period [ns]: a sample lost on a lossy link is then repaired within
     about that, not the default 3 s, which stalled a lockstep step at every loss. (The
-    spawner's localhost profile leaves it out: nothing is lost on one host.)
+    spawner's localhost profile gives None: nothing is lost on one host.)
     """
-    times = _TIMES.format(period=HEARTBEAT) if heartbeat else ''
+    times = _TIMES.format(period=heartbeat) if heartbeat else ''
     return '\n'.join([f'    {MARKER}'] + [
         _ENTRY.format(kind=kind, robot=graph.robot_name(i), topic=topic,
                       times=times if kind == 'data_writer' else '')
@@ -67,9 +71,9 @@ def entries(robots: int, heartbeat: bool = True) -> str:
         for kind in ('data_writer', 'data_reader')])
 
 
-def swarm_writers() -> str:
-    """Profiles of the world's swarm-level writers (/clock, swarm/*): the same heartbeat."""
-    times = _TIMES.format(period=HEARTBEAT)
+def swarm_writers(heartbeat: int = OFF_HOST_HEARTBEAT) -> str:
+    """Profiles of the world's swarm-level writers (/clock, swarm/*): their heartbeat [ns]."""
+    times = _TIMES.format(period=heartbeat)
     return '\n' + '\n'.join(_WRITER.format(topic=t, times=times) for t in SWARM_WRITERS)
 
 

@@ -222,6 +222,10 @@ def write_summary(path, params, monitor, crashed, interrupted=False):
     record['rejected_by_cause'] = end.get('rejected_by_cause', {})
     record['intruders'] = end.get('intruders', [])
     record['steps'] = end['step']
+    period = {k: end[k] for k in ('period_mean', 'period_std', 'period_max', 'period_p95',
+                                  'period_target') if k in end}
+    if period:                  # realtime: how closely the world held its step period [s]
+        record['realtime'] = period
     if interrupted:
         record['interrupted'] = True
     doc = results.summarise('ros', params, [record], wall_seconds=end.get('wall_seconds'))

@@ -96,13 +96,13 @@ def localhost_profile(shared_memory, announce, robots=0):
     """
     count, period = ANNOUNCEMENTS
     return _PROFILE.format(
-        guard=guard.entries(robots, heartbeat=False) if robots else '',
+        guard=guard.entries(robots, heartbeat=None) if robots else '',
         buffer=SOCKET_BUFFER,
         shm_descriptor=_SHM_DESCRIPTOR if shared_memory else '',
         shm_transport='\n          <transport_id>swarm_polar_shm</transport_id>'
         if shared_memory else '',
         discovery=_DISCOVERY.format(count=count, period=period) if announce else '',
-        writers=guard.swarm_writers())
+        writers=guard.swarm_writers(guard.HEARTBEAT))
 
 
 def use_localhost_profile(env, path, shared_memory, announce, robots=0):
