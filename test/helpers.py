@@ -35,6 +35,27 @@ def reap(proc):
     proc.wait(timeout=10)
 
 
+def kill_robots(spawner, indices, start_timeout=30.0):
+    """
+    Once the spawner's run has started, SIGKILL its robot process for `indices` ('0-3');
+    returns (the spawner's descendants as they were, its stderr once it ended).
+    """
+    import signal
+
+    import psutil
+    probe = ClockProbe()
+    try:
+        assert probe.wait_for(start_timeout), 'the run did not start'
+        children = psutil.Process(spawner.pid).children(recursive=True)
+        victim = [c for c in children if f'--indices {indices}' in ' '.join(c.cmdline())]
+        assert len(victim) == 1
+        victim[0].send_signal(signal.SIGKILL)
+        _, err = spawner.communicate(timeout=180)
+    finally:
+        probe.close()
+    return children, err
+
+
 def spawn(env, *args, timeout=180, json_path=None):
     """Run scripts/spawn_swarm.py to completion; returns (CompletedProcess, summary or None)."""
     cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), *args]

@@ -120,21 +120,22 @@ class Spec:
 
 
 def paper_targets() -> tuple[Target, ...]:
-    """What the paper reports (section "Numerical results"; docs/paper/REPORT.md)."""
-    return (
-        Target('rendezvous_time_n10', 'rendezvous', 10, 'timing.rendezvous_time', 403.9,
-               objective='rendezvous_time', doc='Fig. 20'),
-        Target('rendezvous_time_n100', 'rendezvous', 100, 'timing.rendezvous_time', 256.3,
-               objective='rendezvous_time', doc='Fig. 22'),
-        Target('spread_ratio_n10', 'rendezvous', 10, 'spread_ratio', 0.0,
-               objective='arrival_spread', doc='"practically simultaneous" arrivals'),
-        Target('spread_ratio_n100', 'rendezvous', 100, 'spread_ratio', 0.0,
-               objective='arrival_spread', doc='"practically simultaneous" arrivals'),
-        Target('main_aggregate_n10', 'aggregation', 10, 'main_aggregate_robots', 7.0,
-               objective='aggregation', doc='Fig. 13: 7 of 10 robots'),
-        Target('ecs_initial_n10', 'aggregation', 10, 'initial.ecs', 1.0,
-               objective='aggregation', doc='Fig. 11: ECS 1 at the start'),
-    )
+    """What the paper reports (swarm_polar.paper.PAPER; docs/paper/REPORT.md)."""
+    from swarm_polar.paper import PAPER
+    out = []
+    for n, figure in ((10, 'Fig. 20'), (100, 'Fig. 22')):
+        out.append(Target(f'rendezvous_time_n{n}', 'rendezvous', n, 'timing.rendezvous_time',
+                          PAPER[f'rendezvous_time_n{n}'], objective='rendezvous_time',
+                          doc=figure))
+    for n in (10, 100):
+        out.append(Target(f'spread_ratio_n{n}', 'rendezvous', n, 'spread_ratio', 0.0,
+                          objective='arrival_spread', doc='"practically simultaneous" arrivals'))
+    out.append(Target('main_aggregate_n10', 'aggregation', 10, 'main_aggregate_robots',
+                      PAPER['aggregation_main_aggregate_robots_n10'], objective='aggregation',
+                      doc='Fig. 13: 7 of 10 robots'))
+    out.append(Target('ecs_initial_n10', 'aggregation', 10, 'initial.ecs', PAPER['ecs_initial'],
+                      objective='aggregation', doc='Fig. 11: ECS 1 at the start'))
+    return tuple(out)
 
 
 def default_space(names: Sequence[str] | None = None) -> tuple[Dimension, ...]:

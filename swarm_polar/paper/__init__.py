@@ -5,3 +5,12 @@
 # The studies of a full run, in order (swarm_polar.paper.run; `--only` picks some).
 STUDIES = ('aggregation', 'rendezvous', 'flocking', 'sensitivity', 'robustness', 'scalability',
            'bodies', 'calibration')
+
+# What the paper reports (its section "Numerical results", Fig. 11, 13 and 20-23): the report
+# compares with it, and `swarm-polar calibrate --target paper` aims at it.
+PAPER = {
+    'aggregation_main_aggregate_robots_n10': 7.0,
+    'ecs_initial': 1.0,
+    'rendezvous_time_n10': 403.9,
+    'rendezvous_time_n100': 256.3,
+}

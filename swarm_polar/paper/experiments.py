@@ -24,13 +24,6 @@ from swarm_polar.sim import scenarios
 from swarm_polar.sim.batch import run_batch, trackers_for
 from swarm_polar.sim.engine import BatchEngine
 
-# What the paper reports (its section "Numerical results", Fig. 13 and 20-23).
-PAPER = {
-    'aggregation_main_aggregate_robots_n10': 7.0,
-    'ecs_initial': 1.0,
-    'rendezvous_time_n10': 403.9,
-    'rendezvous_time_n100': 256.3,
-}
 SERIES_EVERY = 5          # time series are stored every this many steps
 STREAM_FAILURES = 7       # scenarios.rng stream of the robustness study's failed robots
 

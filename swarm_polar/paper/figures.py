@@ -16,7 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402  (backend first)
 import numpy as np  # noqa: E402
 
 from swarm_polar.paper.data import column, values, where  # noqa: E402
-from swarm_polar.paper.experiments import PAPER  # noqa: E402
+from swarm_polar.paper import PAPER  # noqa: E402
 
 DPI = 110
 SNAPSHOT_FRACTIONS = (0.0, 0.1, 0.5, 1.0)

@@ -13,7 +13,7 @@ import numpy as np
 
 from swarm_polar.paper import calibration_report
 from swarm_polar.paper.data import cell, column, stats, values, where
-from swarm_polar.paper.experiments import PAPER
+from swarm_polar.paper import PAPER
 
 
 def _table(header, rows):

@@ -7,18 +7,16 @@ robot alive.
 """
 
 import json
-import signal
 import subprocess
 import sys
 import time
 
 import numpy as np
-import psutil
 import pytest
 
 from swarm_polar import guard
 
-from helpers import batch, ClockProbe, reap, ROOT
+from helpers import batch, kill_robots, reap, ROOT
 
 SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 # A node with ROS 2's default QoS, as `ros2 topic pub` would be: a command, then NaN, at 50 Hz
@@ -75,16 +73,9 @@ def test_a_dead_robot_is_failed_although_an_intruder_publishes_its_commands(tmp_
                   '--set', 'deadline=2.0')
     intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, '/robot_0/cmd_vel'],
                                 env=ros_env)
-    probe = ClockProbe()
     try:
-        assert probe.wait_for(20.0), 'the run did not start'
-        children = psutil.Process(proc.pid).children(recursive=True)
-        victim = [c for c in children if '0-1' in ' '.join(c.cmdline())]
-        assert len(victim) == 1
-        victim[0].send_signal(signal.SIGKILL)
-        _, err = proc.communicate(timeout=180)
+        _, err = kill_robots(proc, '0-1', start_timeout=20.0)
     finally:
-        probe.close()
         reap(intruder)
         reap(proc)
     run = json.loads((tmp_path / 'ros.json').read_text())['runs'][0]

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import psutil
 import pytest
-from helpers import batch, clock_reached, ClockProbe, new_domain, reap, ROOT, spawn
+from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, spawn
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
@@ -38,16 +38,7 @@ def test_kill_minus_9_of_one_robot_process(tmp_path, ros_env, behaviour):
                    '--quiet', '--json', str(out)]
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
-    probe = ClockProbe()
-    try:
-        assert probe.wait_for(30.0), 'the run did not start'
-        children = _descendants(proc)
-        victim = [c for c in children if '0-3' in ' '.join(c.cmdline())]
-        assert len(victim) == 1
-        victim[0].send_signal(signal.SIGKILL)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        probe.close()
+    children, err = kill_robots(proc, '0-3')
     assert proc.returncode == 1, err[-2000:]
     assert 'robots 0-3' in err
     assert not _gone(children)           # every process the spawner started has exited
