@@ -17,7 +17,7 @@ import sys
 import time
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.machine import describe
+from swarm_polar.machine import cpu_ticks, describe, steal_percent
 from swarm_polar.sim import kernels
 from swarm_polar.sim.engine import BatchEngine
 
@@ -44,6 +44,14 @@ def case(behaviour, n, seeds, radius, iterations, chunk=250, **extra):
 
 
 def main():
+    ticks = cpu_ticks()
+    try:
+        return _main()
+    finally:
+        print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
+
+
+def _main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[1])
     parser.add_argument('--iterations', type=int, default=2000)
     parser.add_argument('--quick', action='store_true', help='200 iterations per case')

@@ -166,6 +166,7 @@ class Hosts:
             self._ip('addr', 'add', f'{address}/24', 'dev', inner, netns=name)
             self._ip('link', 'set', inner, 'up', 'multicast', 'on', netns=name)
             self._ip('route', 'add', '224.0.0.0/4', 'dev', inner, netns=name)
+        time.sleep(1.0)   # the new links and bridge ports come up (the first DDS announcements)
 
     def close(self):
         """Delete the veths (both ends at once), the namespaces and the bridge."""

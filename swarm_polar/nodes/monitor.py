@@ -68,6 +68,7 @@ class Monitor:
         self.started = None
         self.finished = None
         self.gone_since = None
+        self.world_seen = False
         self.clock = None
         self.poses_seen = 0
         self.last_poses = None   # the latest swarm/poses (bytes), for a summary after Ctrl-C
@@ -196,12 +197,15 @@ class Monitor:
 
     def world_left(self, now):
         """
-        A host without the world: True once the world it saw running has had no /clock
-        publisher for WORLD_GONE s (it finished and left before its 'finished' event reached
-        this host, e.g. across a slow network; the outcome is the world host's to report).
+        A host without the world: True once the world it saw (a /clock publisher in the graph)
+        has had no /clock publisher for WORLD_GONE s: it finished and left before its
+        'finished' event reached this host, e.g. across a slow network, or before this
+        monitor matched its topics; the outcome is the world host's to report.
         """
-        if self.started is None or self.node.count_publishers(graph.CLOCK) > 0:
-            self.gone_since = None
+        if self.node.count_publishers(graph.CLOCK) > 0:
+            self.world_seen, self.gone_since = True, None
+            return False
+        if not self.world_seen:
             return False
         self.gone_since = self.gone_since or now
         if now - self.gone_since < WORLD_GONE:

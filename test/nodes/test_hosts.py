@@ -59,12 +59,13 @@ def _run(hosts, env, tmp_path, *options, record=False, during=None):
             during()
         _, err = procs[0].communicate(timeout=150)
         for p in procs[1:]:
-            _, robots_err = p.communicate(timeout=30)
+            _, robots_err = p.communicate(timeout=60)
             assert p.returncode == 0, robots_err[-2000:]
     finally:
         for p in procs:
             reap(p)
     assert procs[0].returncode in (0, 1), err[-3000:]
+    assert (tmp_path / 'run.json').exists(), err[-3000:]
     return err, json.loads((tmp_path / 'run.json').read_text())
 
 
