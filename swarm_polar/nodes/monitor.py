@@ -44,12 +44,15 @@ class _State:
 class Monitor:
     """Follow a run from the spawner process."""
 
-    def __init__(self, params, say, progress=True, view=None):
+    def __init__(self, params, say, progress=True, view=None, poses=True):
         """
         :param params: SwarmParams of the run
         :param say: callable(text) for reports (failures, crashes, the end)
         :param progress: also report progress every few seconds
         :param view: stream the run to Rerun while it runs: 'spawn' (a viewer) or 'web'
+        :param poses: follow swarm/poses (summary, live view, timings). A host without the
+            world does not: the world counts swarm/poses subscribers as its observers, and
+            another host's monitor must not stand in for the one beside the world.
         """
         self.params = params
         self.say = say
@@ -60,8 +63,9 @@ class Monitor:
         self.node.create_subscription(String, graph.EVENTS, self.on_event, qos.EVENTS)
         # /clock and swarm/poses come every step: taken as bytes, decoded only when needed
         self.node.create_subscription(ClockMsg, graph.CLOCK, self.on_clock, qos.ROBOT, raw=True)
-        self.node.create_subscription(Float64MultiArray, graph.POSES, self.on_poses,
-                                      qos.STATE, raw=True)
+        if poses:
+            self.node.create_subscription(Float64MultiArray, graph.POSES, self.on_poses,
+                                          qos.STATE, raw=True)
         self.poses_wire = wire.TableDecoder(graph.POSE_COLUMNS, graph.ROBOT_ROWS)
         self.executor = make_executor()
         self.executor.add_node(self.node)

@@ -162,7 +162,8 @@ def run(args):
 
     swarm = Swarm(env, params_path, run_plan.groups, args.with_world,
                   lean=not args.full_nodes, record=run_plan.record)
-    monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view)
+    monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view,
+                      poses=args.with_world)
     if monitor.view is not None and monitor.view.url is not None:
         say(f'spawn_swarm: live view at {monitor.view.url}')
     try:
