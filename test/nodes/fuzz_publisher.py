@@ -37,6 +37,18 @@ def topics():
                   ('/swarm/commands', Float64MultiArray), ('/swarm/events', String)]
 
 
+def _read(stream, n):
+    """Exactly n bytes (fewer only at the end of the input)."""
+    parts, got = [], 0
+    while got < n:
+        part = stream.read(n - got)
+        if not part:
+            break
+        parts.append(part)
+        got += len(part)
+    return b''.join(parts)
+
+
 def main():
     rclpy.init()
     node = rclpy.create_node('fuzzer')
@@ -54,17 +66,17 @@ def main():
             node.create_subscription(Twist, f'/robot_{i}/cmd_vel',
                                      lambda m, i=i: heard.__setitem__(i, heard[i] + 1),
                                      qos.ROBOT, raw=True)
-    stream = sys.stdin.buffer
+    stream = sys.stdin.buffer.raw   # unbuffered: select() then sees every byte not yet read
     print('ready', flush=True)
     while True:
         rclpy.spin_once(node, timeout_sec=0.0)
         if not select.select([stream], [], [], 0.01)[0]:
             continue
-        head = stream.read(6)
+        head = _read(stream, 6)
         if len(head) < 6:
             break
         index, length = struct.unpack('<HI', head)
-        data = stream.read(length)
+        data = _read(stream, length)
         if index == 65535:
             print(json.dumps(heard), flush=True)
         else:

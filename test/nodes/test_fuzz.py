@@ -123,8 +123,10 @@ class Fuzzer:
         self.proc.stdin.write(_frame(index, data))
         self.proc.stdin.flush()
 
-    def heard(self):
+    def heard(self, timeout=10.0):
+        import select
         self.send(65535, b'count')
+        assert select.select([self.proc.stdout], [], [], timeout)[0], 'the fuzzer is stuck'
         return json.loads(self.proc.stdout.readline())
 
 
