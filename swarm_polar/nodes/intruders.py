@@ -6,19 +6,27 @@ The world's watch for publishers that are not the swarm's on the robots' topics.
 The guard (swarm_polar/guard.py) keeps their messages out at the DDS level. This names them:
 each robot topic should have exactly one publisher, the robot's node (`/robot_<i>/robot`, for
 cmd_vel and broadcast) or the world (`/world`, for rab and imu). The graph API lists every
-publisher of a topic with its node and GID, compatible or not; the world looks at a topic when
-its reader reports an incompatible publisher (the guard's SHARED intruder) and goes through all
-robot topics, a slice a second, for the rest. Each intruder is reported once: a warning, an
-'intruder' event on swarm/events and a line in the run's summary.
+publisher of a topic with its node and GID, compatible or not. The world looks at a topic
+- when its reader of the topic reports an incompatible publisher (the guard's SHARED intruder)
+  or more than one matched publisher (an EXCLUSIVE one);
+- every second, for the robot topics that the nodes outside the swarm publish: one graph query
+  lists the nodes, and one more per foreign node lists its publishers. (Looking at every robot
+  topic in turn cost ~10 ms a topic at N = 1000, where the graph holds ~12,000 endpoints: 64
+  topics a second took 2/3 of the world's time and stalled the run.)
+Each intruder is reported once: a warning, an 'intruder' event on swarm/events and a line in
+the run's summary.
 """
 
+import re
+
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.node import NodeNameNonExistentError
 
 from swarm_polar import graph
 
-SCAN_PER_SECOND = 64     # robot topics looked at a second
 UNKNOWN = '_NODE_NAME_UNKNOWN_'   # what the graph says until a participant's node info came
 NAME_TRIES = 3           # looks at an unnamed publisher before it is reported as it is
+ROBOT_TOPIC = re.compile(r'^/robot_(\d+)/([a-z_]+)$')
 
 
 class Intruders:
@@ -26,16 +34,20 @@ class Intruders:
 
     def __init__(self, node, robots: int, with_payload: bool):
         self.node = node
-        names = (graph.RAB, graph.IMU, graph.CMD_VEL) + ((graph.BROADCAST,) if with_payload
-                                                          else ())
-        self.topics = [(i, t) for i in range(robots) for t in names]
-        self.next = 0
+        self.robots = robots
+        self.names = (graph.RAB, graph.IMU, graph.CMD_VEL) + ((graph.BROADCAST,)
+                                                              if with_payload else ())
         self.seen, self.tries = set(), {}
         self.found = []      # [{robot, topic, node, gid}], in the order they were found
 
     def callbacks(self, i: int, topic: str) -> SubscriptionEventCallbacks:
-        """Event callbacks of a world reader: an incompatible publisher is looked up now."""
-        return SubscriptionEventCallbacks(incompatible_qos=lambda event: self.check(i, topic))
+        """Event callbacks of a world reader: an incompatible publisher, or a second matched
+        one, is looked up now."""
+        def on_matched(info):
+            if info.current_count > 1:
+                self.check(i, topic)
+        return SubscriptionEventCallbacks(incompatible_qos=lambda event: self.check(i, topic),
+                                          matched=on_matched)
 
     def owner(self, i: int, topic: str) -> tuple[str, str]:
         """(node name, namespace) of the one publisher a robot topic should have."""
@@ -63,9 +75,33 @@ class Intruders:
             self.node.event('intruder', robot=graph.robot_name(i), topic=name, node=who,
                             gid=gid)
 
+    def robot_topic(self, topic: str) -> tuple[int, str] | None:
+        """(i, 'cmd_vel') for one of the run's robot topics, else None."""
+        match = ROBOT_TOPIC.match(topic)
+        if match is None or match.group(2) not in self.names:
+            return None
+        i = int(match.group(1))
+        return (i, match.group(2)) if i < self.robots else None
+
+    def swarm_node(self, name: str, namespace: str) -> bool:
+        """Whether a node is the world itself or one of the run's robots."""
+        if (name, namespace) == (self.node.get_name(), self.node.get_namespace()):
+            return True
+        match = ROBOT_TOPIC.match(f'{namespace}/{name}')
+        return name == 'robot' and match is not None and int(match.group(1)) < self.robots
+
     def scan(self) -> None:
-        """Look at the next SCAN_PER_SECOND robot topics (a timer calls this every second)."""
-        for _ in range(min(SCAN_PER_SECOND, len(self.topics))):
-            i, topic = self.topics[self.next]
-            self.next = (self.next + 1) % len(self.topics)
-            self.check(i, topic)
+        """Look at the robot topics that nodes outside the swarm publish (a timer calls this
+        every second)."""
+        node = self.node
+        for name, namespace in node.get_node_names_and_namespaces():
+            if self.swarm_node(name, namespace):
+                continue
+            try:
+                topics = node.get_publisher_names_and_types_by_node(name, namespace)
+            except NodeNameNonExistentError:   # it left between the two queries
+                continue
+            for topic, _ in topics:
+                hit = self.robot_topic(topic)
+                if hit is not None:
+                    self.check(*hit)
