@@ -38,6 +38,8 @@ from swarm_polar.core.errors import SwarmPolarError
 
 MANY_PROCESSES = 16
 SOCKET_BUFFER = 4 * 2 ** 20   # bytes
+SHM_SEGMENT = 32 * 2 ** 20
+SHM_PORT_QUEUE = 8192
 ANNOUNCEMENTS = (20, 250_000_000)   # initial announcements: count, period [ns]
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
 TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
@@ -78,6 +80,8 @@ _SHM_DESCRIPTOR = """
       <transport_descriptor>
         <transport_id>swarm_polar_shm</transport_id>
         <type>SHM</type>
+        <segment_size>{segment}</segment_size>
+        <port_queue_capacity>{port_queue}</port_queue_capacity>
       </transport_descriptor>"""
 _DISCOVERY = """
           <discovery_config>
@@ -98,7 +102,8 @@ def localhost_profile(shared_memory, announce, robots=0):
     return _PROFILE.format(
         guard=guard.entries(robots, heartbeat=None) if robots else '',
         buffer=SOCKET_BUFFER,
-        shm_descriptor=_SHM_DESCRIPTOR if shared_memory else '',
+        shm_descriptor=_SHM_DESCRIPTOR.format(segment=SHM_SEGMENT, port_queue=SHM_PORT_QUEUE)
+        if shared_memory else '',
         shm_transport='\n          <transport_id>swarm_polar_shm</transport_id>'
         if shared_memory else '',
         discovery=_DISCOVERY.format(count=count, period=period) if announce else '',
