@@ -29,6 +29,7 @@ convert.py's.
 """
 
 import functools
+import math
 import struct
 from io import BytesIO
 
@@ -72,13 +73,17 @@ class ArrayEncoder:
     convert.table and convert.vector).
     """
 
+    # (labels, shape) -> bytes before the first value, shared by every encoder and decoder of
+    # the process: the robots of a group see every row count once, not once each
+    _headers = {}
+
     def __init__(self, labels):
         self.labels = tuple(labels)
-        self.headers = {}   # shape -> bytes before the first value
 
     def header(self, shape):
         """Everything before the data of an array of this shape (mcap_ros2's CdrWriter)."""
-        head = self.headers.get(shape)
+        key = (self.labels, shape)
+        head = self._headers.get(key)
         if head is None:
             buf = BytesIO()
             writer = CdrWriter(buf)
@@ -86,12 +91,12 @@ class ArrayEncoder:
             for k, label in enumerate(self.labels):
                 writer.write_string(label)
                 writer.write_uint32(shape[k])
-                writer.write_uint32(int(np.prod(shape[k:])))
+                writer.write_uint32(math.prod(shape[k:]))
             writer.write_uint32(0)   # layout.data_offset
-            writer.write_uint32(int(np.prod(shape)))
+            writer.write_uint32(math.prod(shape))
             # The writer pads to the float64 alignment (rclpy pads an empty sequence too).
             writer.write_float64(0.0)
-            head = self.headers[shape] = buf.getvalue()[:-8]
+            head = self._headers[key] = buf.getvalue()[:-8]
         return head
 
     def encode(self, values):
@@ -107,7 +112,7 @@ class ArrayEncoder:
         rows = np.ascontiguousarray(rows, dtype='<f8')
         tail = rows.shape[1:]
         data = rows.tobytes()
-        size = 8 * int(np.prod(tail))
+        size = 8 * math.prod(tail)
         header = self.header
         edges = np.asarray(bounds).tolist()
         return [header((stop - start,) + tail) + data[start * size:stop * size]
