@@ -223,3 +223,64 @@ _sweeps = numba.njit(**JIT)(contacts._sweeps)
 project = numba.njit(**JIT)(types.FunctionType(
     contacts.project.__code__, {**contacts.project.__globals__, '_sweeps': _sweeps},
     'project'))
+
+
+@numba.njit(**JIT)
+def _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, out):
+    """The robots robot i senses (unordered) into out, over its 3 x 3 cells; their count."""
+    xi = x[i]
+    yi = y[i]
+    ci = min(int((xi - x0) / size), nx - 1)
+    cj = min(int((yi - y0) / size), ny - 1)
+    k = 0
+    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+        for c in range(max(cj - 1, 0), min(cj + 2, ny)):
+            q = a * ny + c
+            for s in range(start[q], start[q + 1]):
+                j = order[s]
+                ddx = x[j] - xi
+                ddy = y[j] - yi
+                if j != i and np.sqrt(ddx * ddx + ddy * ddy) <= radius and alive[j]:
+                    if out.shape[0] > 0:
+                        out[k] = j
+                    k += 1
+    return k
+
+
+@numba.njit(parallel=True, **JIT)
+def neighbour_lists(x, y, radius, cell, alive, grid):
+    """
+    Every valid reading of one swarm as (owner i, robot j, range), i ascending and, for each
+    i, j ascending (what nonzero() of the dense mask gives), with the range formula of
+    dense_sensing: over the 3 x 3 cells around each robot (grid), or over all pairs (one cell).
+    """
+    n = x.shape[0]
+    if grid:
+        order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+    else:
+        order, start = np.arange(n), np.array([0, n])
+        nx, ny, x0, y0, size = 1, 1, 0.0, 0.0, np.inf
+    none = np.empty(0, dtype=np.intp)
+    bounds = np.zeros(n + 1, dtype=np.intp)
+    for i in numba.prange(n):
+        bounds[i + 1] = _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0,
+                                    size, none)
+    for i in range(n):
+        bounds[i + 1] += bounds[i]
+    total = bounds[n]
+    owner = np.empty(total, dtype=np.intp)
+    sensed = np.empty(total, dtype=np.intp)
+    range_ = np.empty(total)
+    for i in numba.prange(n):
+        lo = bounds[i]
+        hi = bounds[i + 1]
+        part = sensed[lo:hi]
+        _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, part)
+        part.sort()                     # cell order -> index order
+        for t in range(lo, hi):
+            j = sensed[t]
+            ddx = x[j] - x[i]
+            ddy = y[j] - y[i]
+            owner[t] = i
+            range_[t] = np.sqrt(ddx * ddx + ddy * ddy)
+    return owner, sensed, range_

@@ -77,6 +77,7 @@ def load() -> None:
     select(xy, np.ones(1), alive)
     dense_sensing(xy, 1.0, alive)
     first_with(xy, 1.0, alive, zeros, zeros)
+    neighbour_lists(xy[0], 1.0, alive[0])
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
 
@@ -130,6 +131,21 @@ def first_with(xy: np.ndarray, radius: ArrayLike, alive: np.ndarray, column: int
     else:
         _jit().first_with(xy, radii, alive, column, value, index, found)
     return index, found
+
+
+def neighbour_lists(xy: np.ndarray, radius: float,
+                    alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    The valid readings of one swarm (xy (N, 2) [m], alive (N,)) as lists: owner i, sensed
+    robot j and range [m], in the order of nonzero(valid) and with dense_sensing's bits, but
+    without its N x N arrays (cell lists as in select above ALL_PAIRS_MAX robots).
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    radii = _radii(radius, 1)
+    grid = _gridded(radii, len(xy))
+    return _jit().neighbour_lists(xy[:, 0].copy(), xy[:, 1].copy(), float(radii[0]),
+                                  float(radii[0] * (1.0 + SLACK)) if grid else np.inf,
+                                  np.ascontiguousarray(alive), grid)
 
 
 def nearest_farthest(range_: np.ndarray,

@@ -218,6 +218,15 @@ class KernelReadings(AllPairsReadings):
             self._build()
         return self._valid
 
+    def listed(self, b=0):
+        """As _GeometryReadings.listed, from neighbour lists while the arrays are not built
+        (the world's rab tables at N = 1000: ~3x cheaper than the N x N arrays)."""
+        if self._range is not None:
+            return super().listed(b)
+        radius = np.broadcast_to(np.asarray(self.radius, dtype=float), (len(self.xy),))[b]
+        i, m, range_ = kernels.neighbour_lists(self.xy[b], radius, self.alive[b])
+        return i, range_, self._bearings_of(b, i, m), self.source[b][m]
+
     def range_at(self, index: ArrayLike) -> np.ndarray:
         """Range [m] of reading `index`, from the geometry while the arrays are not built."""
         if self._range is None:
