@@ -86,8 +86,13 @@ class StepBatch:
             self.flush()
         if now - self.last_watch >= self.watch_period:
             self.last_watch = now
-            for node in self.members:
-                node.watch()
+            stopped = [node for node in self.members if node.watch()]
+            if len(stopped) == 1:
+                stopped[0].get_logger().info('sensing stale: stopped')
+            elif stopped:   # one line for the process (every robot stops when the world ends)
+                first, last = (n.get_namespace().lstrip('/') for n in (stopped[0], stopped[-1]))
+                stopped[0].get_logger().info(f'sensing stale: stopped {len(stopped)} robots '
+                                             f'of this process ({first} .. {last})')
 
     def join(self, node):
         """Add a robot; robots with equal parameters share one robot_step (node.group)."""
@@ -225,14 +230,16 @@ class RobotNode(Node):
         self.cmd_pub.publish(twist)
 
     def watch(self):
-        """Retry a pending reply; stop when sensing is stale."""
+        """Retry a pending reply; stop when sensing is stale. True if it stopped now (the
+        batch logs it)."""
         self.flush()
         stale = time.monotonic() - self.last_sensing > self.robot_params.stale_after
         self.stale_checks = self.stale_checks + 1 if stale else 0
         if self.stale_checks >= 2 and not self.stopped:
             self.stopped = True
             self.cmd_pub.publish(self.batch.twist_wire.encode(0.0, 0.0))
-            self.get_logger().info('sensing stale: stopped')
+            return True
+        return False
 
 
 def main(args=None):
