@@ -1,10 +1,13 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
 """
-The metrics node: records a run to MCAP and publishes per-step metrics.
+The metrics node: publishes per-step metrics and records a run to MCAP.
 
-    ros2 run swarm_polar metrics --output run.mcap [--force] [--topics T ...] \
+    ros2 run swarm_polar metrics [--output run.mcap [--force] [--topics T ...]] \
         --ros-args --params-file F
+
+The spawner starts it next to every world it starts, so swarm/metrics is there in every run;
+--output (the spawner's --record) adds the recording.
 
 Subscribes to the swarm-level topics as serialized messages and writes them unchanged (CDR)
 into an MCAP file in rosbag2's layout (recording/mcap_io.py), with the run's parameters as
@@ -58,10 +61,14 @@ def message_class(type_name):
 class MetricsNode(Node):
     """Record the run and publish its metrics."""
 
-    def __init__(self, output, force=False, topics=(), **kwargs):
+    def __init__(self, output=None, force=False, topics=(), **kwargs):
+        """
+        :param output: the MCAP file to record to, or None: the metrics are only published
+        """
         super().__init__('metrics', **kwargs)
         self.params = node_params.declare(self, SwarmParams)
-        self.writer = mcap_io.RunWriter(output, force=force)
+        self.writer = (mcap_io.RunWriter(output, force=force) if output is not None
+                       else mcap_io.NullWriter())
         self.rejections = Rejections(self.get_logger().warning)
         self.recorder = StepRecorder(self.writer, self.params, 'ros')
         self.alive = [True] * self.params.robots
@@ -71,6 +78,7 @@ class MetricsNode(Node):
         self.commands_seen = 0
         self.sim_ns = 0
         self.finished = False
+        self.finished_step = 0
         self.metrics_pub = self.create_publisher(Float64MultiArray, graph.METRICS, qos.STATE)
         self.create_subscription(ClockMsg, graph.CLOCK, self.on_clock, qos.STATE, raw=True)
         self.create_subscription(Float64MultiArray, graph.COMMANDS, self.on_commands,
@@ -156,6 +164,7 @@ class MetricsNode(Node):
             self.alive[index] = False
         elif kind == 'finished':
             self.finished = True
+            self.finished_step = step
 
     def wanted(self, topic):
         """Whether --topics names this topic."""
@@ -197,8 +206,10 @@ class MetricsNode(Node):
             self.observe()
 
     def done(self):
-        """True once the run finished and every step's poses were recorded."""
-        return self.finished and self.poses_seen > self.params.iterations - 1
+        """True once the run finished and every step's poses were recorded (a run given up
+        at step k: those up to k)."""
+        return self.finished and self.poses_seen >= min(self.params.iterations,
+                                                        self.finished_step)
 
     def destroy_node(self):
         """Finish the file, then destroy the node."""
@@ -210,7 +221,8 @@ def main(argv=None):
     """`metrics` executable."""
     argv = sys.argv if argv is None else argv
     parser = argparse.ArgumentParser(prog='metrics', description=__doc__.splitlines()[1])
-    parser.add_argument('--output', '-o', required=True, metavar='RUN.mcap')
+    parser.add_argument('--output', '-o', metavar='RUN.mcap',
+                        help='record the run to this file (default: publish the metrics only)')
     parser.add_argument('--force', action='store_true', help='overwrite an existing file')
     parser.add_argument('--topics', nargs='*', default=[], metavar='TOPIC',
                         help='more topics to record (glob patterns allowed)')

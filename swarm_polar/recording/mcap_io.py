@@ -73,8 +73,36 @@ def check_output(path: str, force: bool = False) -> str:
     return path
 
 
+class NullWriter:
+    """A RunWriter's interface that writes nothing: the metrics node of a run not recorded."""
+
+    recording = False
+
+    def channel(self, topic: str, type_name: str, qos: str = '') -> int:
+        """No channel."""
+        return 0
+
+    def write_cdr(self, *args, **kwargs) -> None:
+        """Nothing is written."""
+
+    write_dict = metadata = write_cdr
+
+    def maybe_flush(self) -> None:
+        """Nothing to flush."""
+
+    flush = close = maybe_flush
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
 class RunWriter:
     """Write one run into an MCAP file (a context manager: leaving it closes the file)."""
+
+    recording = True
 
     def __init__(self, path, force=False, flush_every=0.5, chunk_size=256 * 1024):
         self.path = check_output(path, force)

@@ -28,6 +28,10 @@ from swarm_polar.spawner import dds
 from swarm_polar.spawner.processes import default_processes, leave, split, Swarm
 
 RECORDER_WAIT = 30.0   # s the spawner waits for the metrics node to finish its file
+# Robots on a host up to which each robot node has parameter services and rosout. A full
+# robot costs ~1.6 MB and 14 endpoints, a lean one ~0.6 MB and 3-4 (300 robots in 3 processes:
+# 580 vs 290 MB a process, discovery 8.4 vs 2.5 s; docs/PERFORMANCE.md).
+FULL_NODES_MAX = 300
 
 
 def view_target(text):
@@ -62,8 +66,13 @@ def build_parser():
                              'with --with-world)')
     parser.add_argument('--timeout', type=float, default=0.0, metavar='S',
                         help='give up after S seconds of wall time (0: never)')
-    parser.add_argument('--full-nodes', action='store_true',
-                        help='robots with parameter services and rosout (more memory)')
+    nodes = parser.add_mutually_exclusive_group()
+    nodes.add_argument('--full-nodes', dest='lean', action='store_false', default=None,
+                       help='robots with parameter services and rosout (the default up to '
+                            f'{FULL_NODES_MAX} robots on a host)')
+    nodes.add_argument('--lean', dest='lean', action='store_true',
+                       help='robots without parameter services and rosout (the default above '
+                            f'{FULL_NODES_MAX}: less memory, faster discovery)')
     parser.add_argument('--view', nargs='?', const='spawn', type=view_target,
                         metavar='spawn|web|FILE.rrd',
                         help='stream the run to Rerun while it runs: a spawned viewer (the '
@@ -81,32 +90,37 @@ class Plan:
     world_params: object
     robot_params: object
     groups: list
-    record: list | None
+    metrics: list | None     # the metrics node's options (None: no metrics node here)
+    lean: bool               # robots without parameter services and rosout
 
 
 def plan(args):
     """Parameters, robot groups and recorder options of a run; SwarmPolarError if wrong."""
     params, world_params, robot_params = params_from_args(args, extra=(WorldParams,
                                                                        RobotParams))
-    record = None
-    if args.record:
-        if not args.with_world:
-            raise SwarmPolarError('--record needs --with-world (the spawner starts the '
-                                  'metrics node next to the world it starts)')
-        from swarm_polar.recording.mcap_io import check_output
-        record = ['--output', check_output(args.record, args.force)]
-        record += ['--force'] if args.force else []
-        record += ['--topics', *args.topics] if args.topics else []
-    if args.with_world:   # the world waits for the monitor (and recorder) before step 0
-        world_params = world_params.replace(
-            observers=world_params.observers + 1 + (record is not None))
+    if args.record and not args.with_world:
+        raise SwarmPolarError('--record needs --with-world (the spawner starts the '
+                              'metrics node next to the world it starts)')
+    if args.topics and not args.record:
+        raise SwarmPolarError('--topics needs --record (they are recorded, not published)')
+    metrics = None   # the metrics node's options: it runs next to every world started here
+    if args.with_world:
+        metrics = []
+        if args.record:
+            from swarm_polar.recording.mcap_io import check_output
+            metrics = ['--output', check_output(args.record, args.force)]
+            metrics += ['--force'] if args.force else []
+            metrics += ['--topics', *args.topics] if args.topics else []
+        # the world waits for the monitor and the metrics node before step 0
+        world_params = world_params.replace(observers=world_params.observers + 2)
     ids = robot_ids(args.robot_ids, params.robots)
     processes = args.processes or default_processes(len(ids))
     if processes > max(len(ids), 1):
         msg = f'--processes {processes} is more than the {len(ids)} robots of this host'
         raise SwarmPolarError(msg)
+    lean = args.lean if args.lean is not None else len(ids) > FULL_NODES_MAX
     return Plan(params, world_params, robot_params, split(ids, processes) if ids else [],
-                record)
+                metrics, lean)
 
 
 def robot_ids(text, robots):
@@ -161,7 +175,7 @@ def run(args):
     from swarm_polar.nodes.monitor import Monitor
 
     swarm = Swarm(env, params_path, run_plan.groups, args.with_world,
-                  lean=not args.full_nodes, record=run_plan.record)
+                  lean=run_plan.lean, metrics=run_plan.metrics)
     monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view,
                       poses=args.with_world)
     if monitor.view is not None and monitor.view.url is not None:
@@ -204,7 +218,7 @@ def report(args, run_plan, swarm, monitor, status):
         write_summary(args.json, run_plan.params, monitor, crashed, interrupted=status == 130)
         if not args.quiet:
             say(f'spawn_swarm: wrote {args.json}')
-    if run_plan.record is not None and not args.quiet:
+    if args.record and not args.quiet:
         say(f'spawn_swarm: recorded {args.record} (replay: swarm-polar replay {args.record})')
     return status
 

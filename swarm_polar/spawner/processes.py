@@ -49,12 +49,12 @@ def indices_text(group):
 class Swarm:
     """The child processes of one run."""
 
-    def __init__(self, env, params_path, groups, with_world, lean, record=None):
+    def __init__(self, env, params_path, groups, with_world, lean, metrics=None):
         self.env = env
         self.children = []   # (label, Popen)
         ros = ['--ros-args', '--params-file', params_path]
-        if record is not None:
-            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *record, *ros])
+        if metrics is not None:
+            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *metrics, *ros])
         if with_world:
             self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
         for group in groups:

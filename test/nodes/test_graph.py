@@ -94,3 +94,43 @@ def test_topic_names_types_and_counts(ros_env):
             proc.wait(timeout=20)
         finally:
             reap(proc)
+
+
+def test_plain_run_answers_parameters_and_publishes_metrics(ros_env):
+    # No --record, no --full-nodes: robot nodes in a shared process still have their parameter
+    # services (what `ros2 param list /robot_1/robot` calls), and /swarm/metrics is published.
+    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
+           str(ROOT / 'config' / 'aggregation.yaml'), '--robots', '4', '--with-world',
+           '--processes', '2', '--iterations', '100000', '--quiet']
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    ctx = Context()
+    rclpy.init(context=ctx)
+    node = Node('graph_probe', context=ctx)
+    from rclpy.executors import SingleThreadedExecutor
+    from rcl_interfaces.srv import GetParameters
+    from std_msgs.msg import Float64MultiArray
+    metrics = []
+    node.create_subscription(Float64MultiArray, '/swarm/metrics', metrics.append, 10)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    try:
+        client = node.create_client(GetParameters, '/robot_1/robot/get_parameters')
+        assert client.wait_for_service(timeout_sec=60)
+        future = client.call_async(GetParameters.Request(names=['behaviour', 'robots']))
+        executor.spin_until_future_complete(future, timeout_sec=30)
+        values = [v.string_value or v.integer_value for v in future.result().values]
+        assert values == ['aggregation', 4]
+        end = time.monotonic() + 60
+        while len(metrics) < 5 and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.2)
+        assert len(metrics) >= 5 and metrics[-1].layout.dim[1].label.startswith('t')
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        proc.send_signal(2)
+        try:
+            proc.wait(timeout=20)
+        finally:
+            reap(proc)
