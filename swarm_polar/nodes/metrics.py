@@ -127,6 +127,8 @@ class MetricsNode(Node):
             self.rejections('swarm/poses', f'malformed swarm/poses ignored: {err}')
             return
         step = self.poses_seen
+        if not self.writer.recording:   # it may have joined late: the step from /clock
+            step = max(step, round(self.sim_ns * 1e-9 / self.params.t_s))
         self.poses_seen += 1
         ns = stamp_ns(step, self.params.t_s)
         self.writer.write_cdr(mcap_io.POSES, mcap_io.TYPES[mcap_io.POSES], data, ns)
@@ -208,6 +210,8 @@ class MetricsNode(Node):
     def done(self):
         """True once the run finished and every step's poses were recorded (a run given up
         at step k: those up to k)."""
+        if not self.writer.recording:   # published only: nothing to complete
+            return self.finished
         return self.finished and self.poses_seen >= min(self.params.iterations,
                                                         self.finished_step)
 

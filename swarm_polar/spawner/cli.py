@@ -111,8 +111,11 @@ def plan(args):
             metrics = ['--output', check_output(args.record, args.force)]
             metrics += ['--force'] if args.force else []
             metrics += ['--topics', *args.topics] if args.topics else []
-        # the world waits for the monitor and the metrics node before step 0
-        world_params = world_params.replace(observers=world_params.observers + 2)
+        # The world waits for the monitor (and a recording metrics node) before step 0; a
+        # metrics node that only publishes joins when it is up (waiting for it cost every
+        # run ~3 s), and its first messages may come a few steps in.
+        world_params = world_params.replace(
+            observers=world_params.observers + 1 + bool(args.record))
     ids = robot_ids(args.robot_ids, params.robots)
     processes = args.processes or default_processes(len(ids))
     if processes > max(len(ids), 1):

@@ -53,7 +53,8 @@ class Swarm:
         self.env = env
         self.children = []   # (label, Popen)
         ros = ['--ros-args', '--params-file', params_path]
-        if metrics is not None:
+        recording = metrics is not None and '--output' in metrics
+        if recording:   # up before the world, which waits for it
             self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *metrics, *ros])
         if with_world:
             self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
@@ -61,6 +62,8 @@ class Swarm:
             cmd = ['-m', 'swarm_polar.nodes.robot_group',
                    '--indices', indices_text(group), *(['--lean'] if lean else []), *ros]
             self.start(f'robots {indices_text(group)}', cmd)
+        if metrics is not None and not recording:   # it only publishes: joins when it is up
+            self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *metrics, *ros])
 
     def start(self, label, args):
         """Start one child in its own session (Ctrl-C reaches only the spawner)."""
