@@ -33,6 +33,17 @@ def _wait(predicate, timeout=30.0):
     return False
 
 
+def _close(node, ctx, proc):
+    """Destroy the probe node and its context; stop the spawner (Ctrl-C)."""
+    node.destroy_node()
+    rclpy.shutdown(context=ctx)
+    proc.send_signal(2)
+    try:
+        proc.wait(timeout=20)
+    finally:
+        reap(proc)
+
+
 def test_topic_names_types_and_counts(ros_env):
     # A long flocking run (it has a payload, so every topic exists) with full robot nodes.
     cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
@@ -87,13 +98,7 @@ def test_topic_names_types_and_counts(ros_env):
                         not p.startswith(f'/robot_{i}/')}
             assert '/swarm/poses' not in subs
     finally:
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
-        proc.send_signal(2)
-        try:
-            proc.wait(timeout=20)
-        finally:
-            reap(proc)
+        _close(node, ctx, proc)
 
 
 def test_plain_run_answers_parameters_and_publishes_metrics(ros_env):
@@ -127,10 +132,4 @@ def test_plain_run_answers_parameters_and_publishes_metrics(ros_env):
         assert len(metrics) >= 5 and metrics[-1].layout.dim[1].label.startswith('t')
     finally:
         executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=ctx)
-        proc.send_signal(2)
-        try:
-            proc.wait(timeout=20)
-        finally:
-            reap(proc)
+        _close(node, ctx, proc)

@@ -149,9 +149,10 @@ def test_a_hundred_robot_run_starts_and_ends_without_waiting_for_dds_timers(tmp_
     # spawner's monitor) met the monitor only at its next periodic announcement: 'connected
     # after 2.7 s' in every run; with 20 announcements 0.25 s apart, 0.4-0.6 s. And the world
     # left 2.6-3 s after finishing (waiting for acknowledgements, see above), now ~0.5 s.
+    # Lean robots: with parameter services (14 endpoints a robot, not 3) discovery takes ~4 s.
     cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
            str(ROOT / 'config' / 'aggregation.yaml'), '--with-world', '--robots', '100',
-           '--processes', '1', '--iterations', '20']
+           '--processes', '1', '--iterations', '20', '--lean']
     proc = subprocess.Popen(cmd, env=dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
                             stderr=subprocess.PIPE, text=True)
     try:
