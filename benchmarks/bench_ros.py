@@ -17,6 +17,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 import psutil
@@ -42,8 +43,12 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     start = time.monotonic()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True)
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
+    reader.start()
     parent = psutil.Process(proc.pid)
-    peak_rss, cpu = {}, {}
+    peak_rss, cpu, roles = {}, {}, {}
+    marks = {}   # 'started' / 'finished': the roles' thread CPU when the spawner said so
     while proc.poll() is None:
         try:
             for child in parent.children(recursive=True):
@@ -52,12 +57,18 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
                                               child.memory_info().rss)
                     t = child.cpu_times()
                     cpu[child.pid] = t.user + t.system
+                roles[child.pid] = _role(child), _thread_cpu(child.pid)
         except psutil.Error:
             pass
-        time.sleep(0.5)
+        for mark, text in (('started', 'all robots connected after'),
+                           ('finished', 'spawn_swarm: run finished')):
+            if mark not in marks and any(text in line for line in list(lines)):
+                marks[mark] = _by_role(roles)
+        time.sleep(0.2)
     wall = time.monotonic() - start
     steal = steal_percent(ticks, cpu_ticks())
-    err = proc.stderr.read()
+    reader.join(timeout=10)
+    err = ''.join(lines)
     discovery = None
     for line in err.splitlines():
         if 'all robots connected after' in line:
@@ -73,11 +84,63 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
             'rss_mb_per_proc': (sum(peak_rss.values()) / max(len(peak_rss), 1)) / 2 ** 20,
             'cpu_s_per_proc': sum(cpu.values()) / max(len(cpu), 1),
             'cpu_ms_per_step': 1e3 * sum(cpu.values()) / iterations, 'steal': steal,
+            'cpu_by_role': _by_role(roles), 'cpu_running': _running(marks),
+            'robot_rss_mb': sum(v for k, v in peak_rss.items()
+                                if roles.get(k, ('',))[0] == 'robots') / 2 ** 20,
             'stderr': err,
             'doc': doc}
 
 
-CASES = ('table', 'recording', 'live', 'realtime', 'replay')
+def _role(child):
+    """'world', 'robots', 'metrics' or 'other' from a child's command line."""
+    line = ' '.join(child.cmdline())
+    for module, role in (('nodes.world', 'world'), ('robot_group', 'robots'),
+                         ('nodes.metrics', 'metrics')):
+        if module in line:
+            return role
+    return 'other'
+
+
+def _thread_cpu(pid):
+    """CPU seconds of a process's threads: (the main thread's, Fast DDS's own threads')."""
+    main = dds = 0.0
+    tick = os.sysconf('SC_CLK_TCK')
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            with open(f'/proc/{pid}/task/{tid}/comm') as f:
+                name = f.read().strip()
+            with open(f'/proc/{pid}/task/{tid}/stat') as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        seconds = (int(fields[11]) + int(fields[12])) / tick   # utime + stime
+        if int(tid) == pid:
+            main += seconds
+        elif name.startswith('dds.'):
+            dds += seconds
+    return main, dds
+
+
+def _running(marks):
+    """CPU seconds {role: [main, DDS]} between the run's start and its end (no start-up)."""
+    if len(marks) < 2:
+        return {}
+    return {role: [b - a for a, b in zip(marks['started'].get(role, (0.0, 0.0)), end,
+                                         strict=True)]
+            for role, end in marks['finished'].items()}
+
+
+def _by_role(roles):
+    """CPU seconds {role: [main thread, DDS threads]} summed over the processes of a run."""
+    out = {}
+    for role, (main, dds) in roles.values():
+        acc = out.setdefault(role, [0.0, 0.0])
+        acc[0] += main
+        acc[1] += dds
+    return out
+
+
+CASES = ('table', 'recording', 'live', 'realtime', 'replay', 'bound')
 
 
 def main():
@@ -86,6 +149,8 @@ def main():
     parser.add_argument('--big-iterations', type=int, default=2000,
                         help='N = 100 runs (2000: the paper run)')
     parser.add_argument('--skip-100-processes', action='store_true')
+    parser.add_argument('--bound-out', default=os.path.join(ROOT, 'docs', 'ros_bound'),
+                        help='bound case: write PREFIX.json and PREFIX.png')
     parser.add_argument('--cases', default=','.join(CASES),
                         help=f'comma-separated, of {", ".join(CASES)}')
     args = parser.parse_args()
@@ -106,6 +171,8 @@ def main():
                   'ms', flush=True)
     if 'replay' in chosen:
         replay_speed()
+    if 'bound' in chosen:
+        bound(args.bound_out)
     return 0
 
 
@@ -165,6 +232,93 @@ def realtime_stats(n, steps=200):
             return event
     return {'period_target': float('nan'), 'period_mean': float('nan'),
             'period_std': float('nan'), 'period_max': float('nan')}
+
+
+# -- the bound on N (issue: 1000 robots in real time) ------------------------------------------
+BOUND = {10: ((1, 10), 1000), 100: ((1, 4, 20), 400), 300: ((1, 3, 10), 150),
+         1000: ((3, 10, 20), 50), 2000: ((4, 20), 30)}   # N: (processes, lockstep steps)
+REALTIME_STEPS = 100
+HOLDS = 0.010   # s: realtime holds when the step period's 95th percentile is this near t_s
+
+
+def bound(prefix):
+    """Lockstep steps/s and CPU per robot-step over N x P, then realtime at the best P of
+    each N: whether the period holds; the table, PREFIX.json and a figure PREFIX.png."""
+    rows = []
+    print(f"{'N':>5}{'P':>4}{'mode':>10}{'steps/s':>9}{'p95 ms':>8}{'holds':>6}"
+          f"{'discovery s':>12}{'MB/robot':>9}{'world ms/step':>14}{'robots us/robot-step':>21}"
+          f"{'DDS threads %':>14}{'steal %':>8}", flush=True)
+    for n, (processes, steps) in BOUND.items():
+        best = None
+        for p in processes:
+            r = _bound_row(n, p, steps, 'lockstep')
+            rows.append(r)
+            if r['ok'] and (best is None or r['steps_per_s'] > best['steps_per_s']):
+                best = r
+        if best is not None:
+            rows.append(_bound_row(n, best['processes'], REALTIME_STEPS, 'realtime'))
+    with open(prefix + '.json', 'w') as stream:
+        json.dump({'machine': describe(), 'rows': rows}, stream, indent=1)
+    _bound_figure(rows, prefix + '.png')
+    held = [r['n'] for r in rows if r['mode'] == 'realtime' and r['holds']]
+    print(f'largest N at which realtime holds (p95 within {HOLDS * 1e3:.0f} ms of t_s): '
+          f'{max(held) if held else "none"}; wrote {prefix}.json and {prefix}.png', flush=True)
+
+
+def _bound_row(n, p, steps, mode):
+    """One run of the bound table, printed; its figures."""
+    extra = ('--set', 'mode=realtime') if mode == 'realtime' else ()
+    r = run(n, p, steps, extra=('--set', 'deadline=30', '--set', 'stale_after=30',
+                                  '--set', 'start_timeout=300', *extra))
+    doc_run = (r['doc'] or {'runs': [{}]})['runs'][0]
+    period = doc_run.get('realtime', {})
+    p95 = period.get('period_p95', float('nan'))
+    cpu = r['cpu_running']   # while the swarm stepped
+    world_main, world_dds = cpu.get('world', (0.0, 0.0))
+    robot_main, robot_dds = cpu.get('robots', (0.0, 0.0))
+    total = sum(a + b for a, b in cpu.values()) or float('nan')
+    row = {'n': n, 'processes': p, 'mode': mode, 'steps': steps, 'ok': r['ok'],
+           'failed': len(doc_run.get('failed', [])),
+           'steps_per_s': r['steps_per_s'], 'period_p95': p95,
+           'holds': bool(mode == 'realtime' and abs(p95 - 0.22) <= HOLDS
+                         and r['ok'] and not doc_run.get('failed')),
+           'discovery': r['discovery'], 'mb_per_robot': r['robot_rss_mb'] / n,
+           'world_ms_per_step': 1e3 * (world_main + world_dds) / steps,
+           'robots_us_per_robot_step': 1e6 * (robot_main + robot_dds) / (n * steps),
+           'dds_share': (world_dds + robot_dds) / total, 'cpu_by_role': cpu,
+           'wall_total': r['wall_total'], 'steal': r['steal']}
+    print(f"{n:>5}{p:>4}{mode:>10}{row['steps_per_s']:>9.1f}{1e3 * p95:>8.1f}"
+          f"{('yes' if row['holds'] else 'no') if mode == 'realtime' else '':>6}"
+          f"{row['discovery'] or float('nan'):>12.1f}{row['mb_per_robot']:>9.2f}"
+          f"{row['world_ms_per_step']:>14.1f}{row['robots_us_per_robot_step']:>21.0f}"
+          f"{100 * row['dds_share']:>14.0f}{r['steal']:>8.1f}"
+          f"{'' if r['ok'] else '  FAILED: ' + r['stderr'][-200:]}", flush=True)
+    return row
+
+
+def _bound_figure(rows, path):
+    """Lockstep steps/s against N for each P, and the realtime period's p95 against N."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
+    lock = [r for r in rows if r['mode'] == 'lockstep' and r['ok']]
+    for p in sorted({r['processes'] for r in lock}):
+        pts = sorted((r['n'], r['steps_per_s']) for r in lock if r['processes'] == p)
+        left.plot(*zip(*pts, strict=True), 'o-', label=f'P = {p}')
+    left.axhline(8, color='grey', ls=':', label='8 steps/s')
+    left.axhline(1 / 0.22, color='k', ls='--', label='real time (t_s = 0.22 s)')
+    left.set(xscale='log', yscale='log', xlabel='robots N', ylabel='lockstep steps/s',
+             title='Lockstep speed (2 cores)')
+    left.legend(fontsize=8)
+    real = sorted((r['n'], 1e3 * r['period_p95']) for r in rows if r['mode'] == 'realtime')
+    if real:
+        right.plot(*zip(*real, strict=True), 'o-', label='p95 of the step period')
+    right.axhspan(210, 230, color='green', alpha=0.2, label='220 +- 10 ms: holds')
+    right.set(xscale='log', xlabel='robots N', ylabel='ms', title='Realtime mode, t_s = 220 ms')
+    right.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
 
 
 if __name__ == '__main__':
