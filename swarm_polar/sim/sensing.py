@@ -218,7 +218,7 @@ class KernelReadings(AllPairsReadings):
             self._build()
         return self._valid
 
-    def listed(self, b=0):
+    def listed(self, b: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """As _GeometryReadings.listed, from neighbour lists while the arrays are not built
         (the world's rab tables at N = 1000: ~3x cheaper than the N x N arrays)."""
         if self._range is not None:
