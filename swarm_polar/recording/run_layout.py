@@ -53,10 +53,10 @@ class StepRecorder:
     def write_step(self, step: int, poses: np.ndarray, alive: np.ndarray) -> None:
         """Compute the step's metrics (.last); write /swarm/metrics and /tf for the poses after
         `step` steps."""
-        ns = stamp_ns(step, self.params.t_s)
         row = self.metrics_row(step, poses, alive)
         if not self.writer.recording:   # the metrics are published, not recorded
             return
+        ns = stamp_ns(step, self.params.t_s)
         self.writer.write_dict(mcap_io.METRICS, mcap_io.table_message(
             row[None], self.columns, graph.METRIC_ROWS), ns)
         self.writer.write_cdr(mcap_io.TF, mcap_io.TYPES[mcap_io.TF], self.tf.encode(poses, ns),

@@ -197,7 +197,7 @@ def supervise(swarm, monitor, timeout):
     try:
         status = monitor.watch(swarm, timeout=timeout)
         recorder = swarm.child('metrics')
-        if recorder is not None:      # let the metrics node finish the file by itself
+        if recorder is not None and '--output' in recorder.args:   # let it finish its file
             try:
                 recorder.wait(timeout=RECORDER_WAIT)
             except subprocess.TimeoutExpired:
