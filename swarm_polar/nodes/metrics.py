@@ -7,7 +7,9 @@ The metrics node: publishes per-step metrics and records a run to MCAP.
         --ros-args --params-file F
 
 The spawner starts it next to every world it starts, so swarm/metrics is there in every run;
---output (the spawner's --record) adds the recording.
+--output (the spawner's --record) adds the recording. Without --output it subscribes to
+swarm/poses only at its first /clock, when the run is under way, so the world, which waits for
+swarm/poses subscribers, never takes it for the observer it waits for (the spawner's monitor).
 
 Subscribes to the swarm-level topics as serialized messages and writes them unchanged (CDR)
 into an MCAP file in rosbag2's layout (recording/mcap_io.py), with the run's parameters as
@@ -98,8 +100,10 @@ class MetricsNode(Node):
             # The world waits for swarm/poses subscribers: subscribe once the extra topics
             # are found, so they are recorded from the first step too.
             self.discovery_timer = self.create_timer(0.2, self.discover)
-        else:
+        elif self.writer.recording:
             self.observe()
+        # else: a node that only publishes subscribes at its first /clock (the run is under
+        # way), so the world never takes it for the observer it waits for (the spawner's monitor)
 
     def observe(self):
         """Subscribe to swarm/poses (the world counts this node as an observer from now)."""
@@ -115,6 +119,8 @@ class MetricsNode(Node):
             self.rejections('/clock', f'malformed /clock ignored: {err}')
             return
         self.sim_ns = max(0, msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+        if not self.observing and not self.writer.recording:
+            self.observe()
         self.writer.write_cdr(mcap_io.CLOCK, mcap_io.TYPES[mcap_io.CLOCK], data, self.sim_ns)
 
     def on_poses(self, data):

@@ -249,3 +249,23 @@ def test_recorder_topics_that_name_no_robot_topic(ctx, tmp_path, monkeypatch):
     assert _spin(ex, lambda: typo.observing, timeout=10)
     assert len(warned) == 1 and '/robt_*' in warned[0]
     _close(ex, found, typo)
+
+
+def test_a_metrics_node_that_only_publishes_is_not_an_observer_the_world_waits_for(ctx):
+    # The world waits for its observers (the spawner's monitor counts the swarm/poses messages:
+    # it must see the first); a non-recording metrics node must not stand in for it.
+    from swarm_polar.nodes.metrics import MetricsNode
+    world, robot = _world(ctx, observers=1, iterations=1000), FakeRobot(ctx, [(0.1, 0.0)])
+    metrics = MetricsNode(context=ctx, parameter_overrides=[
+        Parameter('behaviour', value='aggregation'), Parameter('robots', value=1)])
+    ex = SingleThreadedExecutor(context=ctx)
+    for node in (world, robot, metrics):
+        ex.add_node(node)
+    assert not _spin(ex, lambda: world.state != 'waiting', timeout=3.0)
+    monitor = Node('monitor', context=ctx)
+    poses = []
+    monitor.create_subscription(Float64MultiArray, graph.POSES, poses.append, QOS)
+    ex.add_node(monitor)
+    assert _spin(ex, lambda: len(poses) >= 3 and metrics.observing, timeout=20)
+    assert world.step_index >= len(poses) - 1 and robot.steps >= 2
+    _close(ex, world, robot, metrics, monitor)
