@@ -375,12 +375,17 @@ class WorldNode(Node):
             return False
         waited = time.monotonic() - self.finished_at
         if waited > LINGER_MAX:
+            self.get_logger().warning(f'leaving {LINGER_MAX} s after the end with samples '
+                                      'not acknowledged')
             return True
         live = np.flatnonzero(self.alive)   # a failed robot's process may be gone
         pubs = [self.clock_pub, self.poses_pub, self.commands_pub, self.events_pub]
         pubs += [pub for i in live for pub in (self.rab_pubs[i], self.imu_pubs[i])
                  if pub.get_subscription_count() > 1]
-        return waited > 0.2 and all(pub.wait_for_all_acked(NOW) for pub in pubs)
+        over = waited > 0.2 and all(pub.wait_for_all_acked(NOW) for pub in pubs)
+        if over:
+            self.get_logger().info(f'every sample acknowledged {waited:.2f} s after the end')
+        return over
 
 
 def main(args=None):

@@ -11,6 +11,7 @@ import json
 import os
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -44,7 +45,8 @@ def _env(hosts, discovery):
 
 
 def _run(hosts, env, tmp_path, *options, record=False, during=None):
-    """The world's host and the two robot hosts; returns (world's stderr, summary)."""
+    """The world's host and the two robot hosts; returns (world's stderr, summary). during()
+    is called once the world runs."""
     common = ['--params-file', str(CONFIG), '--robots', '6', '--seed', '3',
               '--domain-id', env['ROS_DOMAIN_ID'], *options]
     extra = ['--record', str(tmp_path / 'run.mcap')] if record else []
@@ -54,10 +56,23 @@ def _run(hosts, env, tmp_path, *options, record=False, during=None):
     procs += [hosts.popen(k, [*SPAWN, *common, '--robot-ids', ids, '--quiet'], env,
                           stderr=subprocess.PIPE, text=True)
               for k, ids in ROBOT_HOSTS.items()]
+    lines, running = [], threading.Event()
+
+    def read():   # the world host's stderr, noting when the run is under way
+        for line in procs[0].stderr:
+            lines.append(line)
+            if 'all robots connected after' in line:
+                running.set()
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
     try:
         if during is not None:
+            assert running.wait(120), ''.join(lines)[-3000:]
             during()
-        _, err = procs[0].communicate(timeout=150)
+        procs[0].wait(timeout=150)
+        reader.join(timeout=10)
+        err = ''.join(lines)
         for p in procs[1:]:
             _, robots_err = p.communicate(timeout=60)
             assert p.returncode == 0, robots_err[-2000:]
@@ -95,7 +110,7 @@ def test_lockstep_across_three_hosts_equals_the_batch_run(hosts, tmp_path, disco
 
 def test_a_partitioned_robot_host_fails_its_robots_in_lockstep(hosts, tmp_path):
     def cut_for_five_seconds():
-        time.sleep(4.0)                    # the run is under way (about 1 s after start)
+        time.sleep(1.0)                    # a second into the run (65 steps/s: 4000 steps ~60 s)
         hosts.partition(2)
         time.sleep(5.0)
         hosts.heal(2)
@@ -122,7 +137,7 @@ def _longest(mask):
 
 def test_a_partitioned_robot_host_stops_and_rejoins_in_realtime(hosts, tmp_path):
     def cut_for_five_seconds():
-        time.sleep(6.0)                    # start-up, then a few seconds of the run
+        time.sleep(3.0)                    # a few seconds into the run (150 steps: 33 s)
         hosts.partition(2)
         time.sleep(5.0)
         hosts.heal(2)

@@ -144,12 +144,12 @@ def _timed_lines(proc):
     return [(time.monotonic(), line.rstrip()) for line in proc.stderr]
 
 
-def test_a_hundred_robot_run_starts_and_ends_without_waiting_for_dds_timers(tmp_path, ros_env):
-    # With Fast DDS's 5 initial announcements 0.1 s apart, the world (up ~2 s after the
-    # spawner's monitor) met the monitor only at its next periodic announcement: 'connected
-    # after 2.7 s' in every run; with 20 announcements 0.25 s apart, 0.4-0.6 s. And the world
-    # left 2.6-3 s after finishing (waiting for acknowledgements, see above), now ~0.5 s.
-    # Lean robots: with parameter services (14 endpoints a robot, not 3) discovery takes ~4 s.
+def test_a_hundred_robot_run_ends_without_waiting_for_the_dds_heartbeat(tmp_path, ros_env):
+    # The world leaves once its subscribers acknowledged every sample, and readers acknowledge
+    # when a writer's heartbeat asks: with Fast DDS's default 3 s heartbeat the world left 2.6-3 s
+    # after finishing; with the profile's 50 ms for the swarm writers, ~0.3 s. (Start-up, which
+    # the same profile's longer initial announcements shorten, is CPU-bound on 2 cores:
+    # benchmarks/bench_ros.py reports it.)
     cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
            str(ROOT / 'config' / 'aggregation.yaml'), '--with-world', '--robots', '100',
            '--processes', '1', '--iterations', '20', '--lean']
@@ -160,12 +160,10 @@ def test_a_hundred_robot_run_starts_and_ends_without_waiting_for_dds_timers(tmp_
         assert proc.wait(timeout=120) == 0, lines[-20:]
     finally:
         reap(proc)
-    [connected] = [float(line.split('after')[1].split('s;')[0]) for _, line in lines
-                   if line.startswith('spawn_swarm: all robots connected after')]
-    [finished] = [t for t, line in lines if '[world]: finished' in line]
-    [reported] = [t for t, line in lines if line.startswith('spawn_swarm: run finished')]
-    assert connected < 1.5, connected
-    assert reported - finished < 1.5, reported - finished
+    assert any(line.startswith('spawn_swarm: all robots connected after') for _, line in lines)
+    [acked] = [float(line.split('acknowledged ')[1].split(' s')[0]) for _, line in lines
+               if '[world]: every sample acknowledged' in line]
+    assert acked < 1.5, acked
 
 
 def _ros_stamp(line):
