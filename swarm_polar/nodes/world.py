@@ -180,11 +180,14 @@ class WorldNode(Node):
         self.get_logger().warning(f'{name} failed at step {self.step_index}: {reason}')
         self.event('failed', robot=name, index=int(i), reason=reason)
 
-    def reject(self, i, what, why):
-        """Drop a bad message from robot i: counted by cause, warned and reported on
+    def reject(self, i, what, why, detail=''):
+        """Drop a bad message from robot i: counted by cause (what and why: the kind of fault,
+        not the detail, or every new detail would warn at once), warned and reported on
         swarm/events at most once a second per cause (nodes/rejections.py)."""
         name = graph.robot_name(i)
-        covered = self.rejections(f'{what}: {why}', f'rejected {what} from {name}: {why}')
+        detail = ' '.join(detail.split())   # a decoder's error may span lines
+        covered = self.rejections(f'{what}: {why}', f'rejected {what} from {name}: {why}'
+                                  + (f' ({detail})' if detail else ''))
         if covered:
             self.event('rejected', robot=name, index=int(i), topic=what, reason=why,
                        count=covered)
@@ -246,10 +249,11 @@ class WorldNode(Node):
         try:
             v, omega = wire.decode_twist(data)
         except ValueError as err:
-            self.reject(i, 'cmd_vel', f'{err} (robot stands still this step)')
+            self.reject(i, 'cmd_vel', 'malformed Twist, robot stands still this step',
+                        str(err).removeprefix('malformed Twist: '))
             v = omega = 0.0
         if not (math.isfinite(v) and math.isfinite(omega)):
-            self.reject(i, 'cmd_vel', 'non-finite velocity (robot stands still this step)')
+            self.reject(i, 'cmd_vel', 'non-finite velocity, robot stands still this step')
             v = omega = 0.0
         self.command[i] = (v, omega)
         self.answers += not self.got_cmd[i]
@@ -266,8 +270,8 @@ class WorldNode(Node):
         except ValueError:
             payload = np.zeros(0)
         if len(payload) != self.n_payload or not np.all(np.isfinite(payload)):
-            self.reject(i, 'broadcast', f'expected {self.n_payload} finite values '
-                        '(nothing is broadcast this step)')
+            self.reject(i, 'broadcast', f'expected {self.n_payload} finite values, nothing is '
+                        'broadcast this step')
             payload = np.full(self.n_payload, np.nan)
         self.next_payload[i] = payload
         self.answers += not self.got_payload[i]

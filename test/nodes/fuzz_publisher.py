@@ -6,14 +6,16 @@ messages reach the guarded readers): it plays the robots or the world.
 
     python fuzz_publisher.py ROLE N        ROLE: robots | world
 
-stdin: frames `<H topic index><I length><bytes>`; each is published as it is (raw CDR). A
-frame with index 65535 is a command: b'count' prints the cmd_vel messages heard so far.
+Prints 'ready' once every topic it publishes is matched by a reader. stdin: frames
+`<H topic index><I length><bytes>`; each is published as it is (raw CDR). A frame with index
+65535 is a command: b'count' prints the cmd_vel messages heard so far.
 """
 
 import json
 import select
 import struct
 import sys
+import time
 
 import rclpy
 from geometry_msgs.msg import Twist
@@ -24,6 +26,7 @@ from std_msgs.msg import Float64MultiArray, String
 from swarm_polar.nodes import qos
 
 ROLE, N = sys.argv[1], int(sys.argv[2])
+MATCH_TIMEOUT = 60.0   # s for every topic to find its reader
 
 
 def topics():
@@ -66,8 +69,13 @@ def main():
             node.create_subscription(Twist, f'/robot_{i}/cmd_vel',
                                      lambda m, i=i: heard.__setitem__(i, heard[i] + 1),
                                      qos.ROBOT, raw=True)
+    # Ready once every topic has its reader: a frame sent before would be lost unheard.
+    end = time.monotonic() + MATCH_TIMEOUT
+    while time.monotonic() < end and not all(p.get_subscription_count() for p in pubs):
+        rclpy.spin_once(node, timeout_sec=0.05)
+    unmatched = [name for (name, _), p in zip(topics(), pubs) if not p.get_subscription_count()]
+    print(f'unmatched: {unmatched[:5]}' if unmatched else 'ready', flush=True)
     stream = sys.stdin.buffer.raw   # unbuffered: select() then sees every byte not yet read
-    print('ready', flush=True)
     while True:
         rclpy.spin_once(node, timeout_sec=0.0)
         if not select.select([stream], [], [], 0.01)[0]:

@@ -130,7 +130,7 @@ def test_world_rejects_non_finite_commands_and_applies_wheel_limits(ctx):
     assert [e['step'] for e in rejected] == [0, 2]
     assert 'malformed Twist' in rejected[1]['reason']
     causes = world.rejections.by_cause()
-    assert causes['cmd_vel: non-finite velocity (robot stands still this step)'] == 2
+    assert causes['cmd_vel: non-finite velocity, robot stands still this step'] == 2
     assert sum(causes.values()) == 3
     assert np.array_equal(world.applied[0], [0.5, 0.2])   # the last, good answer was applied
     # 100 m/s is cut to the wheel limit (v_max = 1.025 m/s).
