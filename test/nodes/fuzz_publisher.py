@@ -73,7 +73,8 @@ def main():
     end = time.monotonic() + MATCH_TIMEOUT
     while time.monotonic() < end and not all(p.get_subscription_count() for p in pubs):
         rclpy.spin_once(node, timeout_sec=0.05)
-    unmatched = [name for (name, _), p in zip(topics(), pubs) if not p.get_subscription_count()]
+    unmatched = [name for (name, _), p in zip(topics(), pubs, strict=True)
+                 if not p.get_subscription_count()]
     print(f'unmatched: {unmatched[:5]}' if unmatched else 'ready', flush=True)
     stream = sys.stdin.buffer.raw   # unbuffered: select() then sees every byte not yet read
     while True:

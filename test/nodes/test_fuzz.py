@@ -243,7 +243,9 @@ def robot_side(tmp_path_factory):
 def test_the_robots_and_the_recorder_take_any_input(robot_side, frames):
     for index, data in frames:
         robot_side['fuzzer'].send(index, data)
-    assert robot_side['robots'].poll() is None and robot_side['recorder'].poll() is None
+    # A well-formed 'finished' event (the fuzzer plays the world) ends the recording: the
+    # recorder then leaves with status 0, its file complete. Anything else is a crash.
+    assert robot_side['robots'].poll() is None and robot_side['recorder'].poll() in (None, 0)
 
 
 def test_the_robots_still_answer_and_the_recording_is_readable(robot_side):
