@@ -111,7 +111,8 @@ def test_figures_exist_and_are_real_images(paper):
         assert pixels.shape[0] > 300 and pixels.shape[1] > 400, name
         rgb = pixels[..., :3].reshape(-1, 3)
         ink = np.mean(np.any(rgb < 0.9, axis=1))       # not a blank canvas
-        colours = len(np.unique((rgb * 255).astype(np.uint8), axis=0))
+        rgb8 = (rgb * 255).astype(np.uint8).astype(np.uint32)   # one integer a colour:
+        colours = len(np.unique(rgb8[:, 0] << 16 | rgb8[:, 1] << 8 | rgb8[:, 2]))   # 1-D, fast
         assert 0.01 < ink < 0.9 and colours > 20, (name, ink, colours)
 
 
