@@ -9,7 +9,6 @@ acknowledgements on the swarm topics.
 import pathlib
 import subprocess
 import sys
-import time
 
 from helpers import reap, ROOT, spawn
 from swarm_polar.spawner.dds import localhost_profile, PROFILES_ENV, use_localhost_profile
@@ -139,14 +138,9 @@ def test_swarm_topics_are_acknowledged_promptly(tmp_path, ros_env):
     assert acked not in ('', 'never') and float(acked) < 0.5, writer.stdout + writer.stderr
 
 
-def _timed_lines(proc):
-    """(time.monotonic(), line) of every stderr line of proc, until it exits."""
-    return [(time.monotonic(), line.rstrip()) for line in proc.stderr]
-
-
 def test_a_hundred_robot_run_ends_without_waiting_for_the_dds_heartbeat(tmp_path, ros_env):
     # The world leaves once its subscribers acknowledged every sample, and readers acknowledge
-    # when a writer's heartbeat asks: with Fast DDS's default 3 s heartbeat the world left 2.6-3 s
+    # when a writer's heartbeat asks: with Fast DDS's default 3 s heartbeat the world left 2.0-3 s
     # after finishing; with the profile's 50 ms for the swarm writers, ~0.3 s. (Start-up, which
     # the same profile's longer initial announcements shorten, is CPU-bound on 2 cores:
     # benchmarks/bench_ros.py reports it.)
@@ -156,12 +150,12 @@ def test_a_hundred_robot_run_ends_without_waiting_for_the_dds_heartbeat(tmp_path
     proc = subprocess.Popen(cmd, env=dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'),
                             stderr=subprocess.PIPE, text=True)
     try:
-        lines = _timed_lines(proc)
+        lines = [line.rstrip() for line in proc.stderr]
         assert proc.wait(timeout=120) == 0, lines[-20:]
     finally:
         reap(proc)
-    assert any(line.startswith('spawn_swarm: all robots connected after') for _, line in lines)
-    [acked] = [float(line.split('acknowledged ')[1].split(' s')[0]) for _, line in lines
+    assert any(line.startswith('spawn_swarm: all robots connected after') for line in lines)
+    [acked] = [float(line.split('acknowledged ')[1].split(' s')[0]) for line in lines
                if '[world]: every sample acknowledged' in line]
     assert acked < 1.5, acked
 
