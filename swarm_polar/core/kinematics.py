@@ -43,12 +43,26 @@ def saturate(v: ArrayLike, omega: ArrayLike, wheel_radius: float, wheel_base: fl
     return v * scale, omega * scale
 
 
-def integrate(pose: np.ndarray, v: ArrayLike, omega: ArrayLike, dt: float) -> np.ndarray:
+def arc(theta: ArrayLike, v: ArrayLike, omega: ArrayLike,
+        dt: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
-    Integrate eq. 1 exactly over dt [s] for constant (v, omega) (zero-order hold).
+    The displacement of eq. 1 integrated exactly over dt [s] for constant (v, omega)
+    (zero-order hold), from heading theta [rad].
 
     The arc displacement 2 v/omega sin(omega dt/2) is written as v dt sinc(omega dt / 2),
     which is exact for every omega and tends to the straight line v dt as omega -> 0.
+
+    :returns: (dx [m], dy [m], heading after [rad], wrapped)
+    """
+    half = 0.5 * omega * dt
+    chord = v * dt * np.sinc(half / np.pi)
+    mid = theta + half
+    return chord * np.cos(mid), chord * np.sin(mid), wrap(theta + 2.0 * half)
+
+
+def integrate(pose: np.ndarray, v: ArrayLike, omega: ArrayLike, dt: float) -> np.ndarray:
+    """
+    Integrate eq. 1 exactly over dt [s] for constant (v, omega) (zero-order hold; see arc).
 
     :param pose: (..., 3) poses [m, m, rad]
     :param v: (...) linear speeds [m/s]
@@ -56,12 +70,9 @@ def integrate(pose: np.ndarray, v: ArrayLike, omega: ArrayLike, dt: float) -> np
     :param dt: sample period [s]
     :returns: new (..., 3) poses, heading wrapped
     """
-    theta = pose[..., THETA]
-    half = 0.5 * omega * dt
-    chord = v * dt * np.sinc(half / np.pi)
-    mid = theta + half
+    dx, dy, theta = arc(pose[..., THETA], v, omega, dt)
     out = np.empty(np.broadcast_shapes(pose.shape, np.shape(v) + (3,)))
-    out[..., X] = pose[..., X] + chord * np.cos(mid)
-    out[..., Y] = pose[..., Y] + chord * np.sin(mid)
-    out[..., THETA] = wrap(theta + 2.0 * half)
+    out[..., X] = pose[..., X] + dx
+    out[..., Y] = pose[..., Y] + dy
+    out[..., THETA] = theta
     return out

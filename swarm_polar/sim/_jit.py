@@ -217,12 +217,27 @@ def first_with_grid(xy, radius, cell, alive, column, value, index, found):
             index[k, i] = first if first < n else 0
 
 
-# The contact projection: contacts.project's own Python loops, compiled; project calls the
-# compiled _sweeps (the same function with the compiled one in its globals).
-_sweeps = numba.njit(**JIT)(contacts._sweeps)
-project = numba.njit(**JIT)(types.FunctionType(
-    contacts.project.__code__, {**contacts.project.__globals__, '_sweeps': _sweeps},
-    'project'))
+# The contact projection: contacts.project's own Python loops, compiled; each compiled
+# function sees the compiled versions of the helpers it calls (the same functions).
+def _compiled(function, **helpers):
+    return numba.njit(**JIT)(types.FunctionType(
+        function.__code__, {**function.__globals__, **helpers}, function.__name__))
+
+
+_helpers = {name: numba.njit(**JIT)(getattr(contacts, name))
+            for name in ('_walls', '_resolved', '_farthest', '_nearby', '_away', '_push')}
+_helpers['_sweep_near'] = _compiled(contacts._sweep_near, **_helpers)
+project = _compiled(contacts.project, _sweeps=_compiled(contacts._sweeps, **_helpers))
+
+
+@numba.njit(parallel=True, **JIT)
+def project_all(xy, steps, counts, pairs, sizes, movable, radius, side, tolerance, sweeps,
+                reach, status, failed):
+    """contacts.project_all with the swarms in parallel threads."""
+    for b in numba.prange(xy.shape[0]):
+        status[b], failed[b] = project(xy[b], steps[b, :counts[b]], 0, False,
+                                       pairs[b, :sizes[b]], movable[b], radius, side,
+                                       tolerance, sweeps, reach[b])
 
 
 @numba.njit(**JIT)
@@ -284,3 +299,44 @@ def neighbour_lists(x, y, radius, cell, alive, grid):
             owner[t] = i
             range_[t] = np.sqrt(ddx * ddx + ddy * ddy)
     return owner, sensed, range_
+
+
+@numba.njit(**JIT)
+def _pairs_of(x, y, distance, cell, out):
+    """Pairs i < j within `distance` of one swarm (cKDTree's test: squared distance <= d^2),
+    sorted by i then j, into out (K, 2) when it is big enough; their count."""
+    n = x.shape[0]
+    order, start, nx, ny, x0, y0, size = _grid(x, y, cell, 4 * n + 16)
+    limit = distance * distance
+    found = np.empty(n, dtype=np.intp)
+    k = 0
+    for i in range(n):
+        ci = min(int((x[i] - x0) / size), nx - 1)
+        cj = min(int((y[i] - y0) / size), ny - 1)
+        m = 0
+        for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+            for c in range(max(cj - 1, 0), min(cj + 2, ny)):
+                q = a * ny + c
+                for s in range(start[q], start[q + 1]):
+                    j = order[s]
+                    ddx = x[i] - x[j]
+                    ddy = y[i] - y[j]
+                    if j > i and ddx * ddx + ddy * ddy <= limit:
+                        found[m] = j
+                        m += 1
+        if k + m <= out.shape[0]:
+            part = found[:m]
+            part.sort()
+            out[k:k + m, 0] = i
+            out[k:k + m, 1] = part
+        k += m
+    return k
+
+
+@numba.njit(parallel=True, **JIT)
+def candidate_pairs(xy, distance, cell, out, counts):
+    """_pairs_of for every swarm b into out[b] (B, capacity, 2); counts[b] is its count
+    (more than the capacity: call again with more room)."""
+    for b in numba.prange(xy.shape[0]):
+        counts[b] = _pairs_of(xy[b, :, 0].copy(), xy[b, :, 1].copy(), distance[b], cell[b],
+                              out[b])

@@ -14,9 +14,16 @@ live robots take half each. Headings are kept: kinematic robots slide along each
 position-based dynamics solver would (Mueller et al. 2007), which is what a kinematic world
 can say about contacts without masses and friction.
 
-Deterministic: each swarm's candidate pairs come sorted from a cKDTree, its sweeps stop when
-that swarm is resolved, and every push runs in pair order, so a swarm gives the same bits alone
-or in a batch, in the batch engine or the ROS world (B = 1).
+Deterministic: each swarm's candidate pairs come sorted (compiled cell lists, or a cKDTree
+without numba: the same pairs), its sweeps stop when that swarm is resolved, and every push runs
+in pair order, so a swarm gives the same bits alone or in a batch (compiled, the swarms of a
+batch run in parallel threads), in the batch engine or the ROS world (B = 1).
+
+Cost: a sweep visits only the candidate pairs that are near (within (2 + NEAR) R), listed
+again when a robot moved far enough that another pair could touch; squared distances decide
+without a square root when a pair is clearly apart. Neither changes a bit of the result
+(tested against sweeps over every candidate). What remains is the sweeps themselves: a jam
+of robots driving into each other needs tens of them per sub-step (docs/PERFORMANCE.md).
 """
 
 import math
@@ -31,11 +38,42 @@ TOLERANCE = 0.01    # overlap or wall penetration allowed after a step, as a fra
 MAX_SWEEPS = 200    # projection sweeps per step at most (a dense jam needs tens)
 REACH = 2.0         # candidate pairs: centres closer than 2R + REACH R when searched
 SEARCHES = 20       # searches of the candidate pairs a step at most
+CLEAR = 1e-12       # relative margin on squared distances that are clearly apart
+NEAR = 1.0          # sweeps visit the pairs within (2 + NEAR) R, listed again as robots move
 
 
-def candidate_pairs(xy: np.ndarray, radius: float, travel: float = 0.0) -> np.ndarray:
-    """(K, 2) pairs i < j of one swarm within (2 + REACH) R + travel [m], sorted."""
-    return pairs_within(xy, (2.0 + REACH) * radius + travel)
+def candidate_pairs(xy: np.ndarray, radius: float,
+                    travel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """
+    The pairs i < j of each of B swarms (xy (B, N, 2) [m]) within (2 + REACH) R + travel[b]
+    [m], sorted (cell lists compiled by numba, else a cKDTree): (B, K, 2) pairs, swarm b's
+    in the first sizes[b] rows, and sizes (B,).
+    """
+    distance = (2.0 + REACH) * radius + np.asarray(travel, dtype=float)
+    if kernels.AVAILABLE:
+        return kernels.candidate_pairs(xy, distance)
+    found = [pairs_within(xy[b], distance[b]) for b in range(len(xy))]
+    sizes = np.array([len(f) for f in found], dtype=np.intp)
+    pairs = np.zeros((len(xy), sizes.max(initial=0), 2), dtype=np.intp)
+    for b, f in enumerate(found):
+        pairs[b, :len(f)] = f
+    return pairs, sizes
+
+
+def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np.ndarray,
+                sizes: np.ndarray, movable: np.ndarray, radius: float, side: float,
+                tolerance: float, sweeps: int, reach: np.ndarray, status: np.ndarray,
+                failed: np.ndarray) -> None:
+    """
+    `project` from the first sub-step for each of B swarms (xy (B, N, 2), steps (B, S, N, 2)
+    of which swarm b's first counts[b], pairs as candidate_pairs gives them, reach (B,)),
+    into status[b], failed[b]. Compiled, the swarms run in parallel threads (kernels.project_all);
+    each swarm's arithmetic is its own, so the bits are those of one swarm alone.
+    """
+    for b in range(xy.shape[0]):
+        status[b], failed[b] = project(xy[b], steps[b, :counts[b]], 0, False,
+                                       pairs[b, :sizes[b]], movable[b], radius, side,
+                                       tolerance, sweeps, reach[b])
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
@@ -59,13 +97,13 @@ def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: n
         `first` and `moved`); 2 `sweeps` sweeps were not enough in it (the rest are done)
     """
     n = xy.shape[0]
-    start = xy.copy()
+    start, near = xy.copy(), np.empty(pairs.shape[0], dtype=np.intp)
     status, failed = 0, 0
     for s in range(first, steps.shape[0]):
         if s > first or not moved:
             for i in range(n):
                 xy[i, 0], xy[i, 1] = xy[i, 0] + steps[s, i, 0], xy[i, 1] + steps[s, i, 1]
-        code = _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start)
+        code = _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start, near)
         if code == 1:
             return 1, s
         if code == 2 and status == 0:
@@ -73,66 +111,143 @@ def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: n
     return status, failed
 
 
-def _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start):
-    """The projection of one sub-step (see project): 0 done, 1 moved too far, 2 not done."""
-    n = xy.shape[0]
-    lo, hi = radius, side - radius
+def _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start, near):
+    """
+    The projection of one sub-step (see project): 0 done, 1 moved too far, 2 not done.
+
+    A sweep visits only the pairs `near` (within (2 + NEAR) R [m] when listed): a pair
+    farther apart cannot touch before a robot moved NEAR R / 2 from where the list was made.
+    When one does, the rest of that sweep visits every candidate and the list is made again,
+    so every push is the one a sweep over all candidate pairs makes (the same bits).
+    """
+    lo, hi, limit = radius, side - radius, 0.49 * NEAR * radius   # listed apart: > 2R
+    # squared distances clearly above these need no square root: no push, no overlap left
+    touching = (2.0 * radius) ** 2 * (1.0 + CLEAR)
+    resolved = (2.0 * radius - tolerance) ** 2 * (1.0 + CLEAR)
+    anchor = xy.copy()
+    count = _nearby(xy, pairs, (2.0 + NEAR) * radius, near)
     for _ in range(sweeps):
-        for k in range(pairs.shape[0]):
-            i, j = pairs[k, 0], pairs[k, 1]
-            dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
-            dist = math.sqrt(dx * dx + dy * dy)
-            overlap = 2.0 * radius - dist
-            mi, mj = (1.0 if movable[i] else 0.0), (1.0 if movable[j] else 0.0)
-            if overlap <= 0.0 or mi + mj == 0.0:
-                continue
-            ux, uy = (dx / dist, dy / dist) if dist > 0.0 else (1.0, 0.0)   # coincident: x
-            si, sj = mi / (mi + mj) * overlap, mj / (mi + mj) * overlap
-            xy[i, 0], xy[i, 1] = xy[i, 0] - si * ux, xy[i, 1] - si * uy
-            xy[j, 0], xy[j, 1] = xy[j, 0] + sj * ux, xy[j, 1] + sj * uy
-        for i in range(n):
-            if movable[i]:
-                xy[i, 0], xy[i, 1] = min(max(xy[i, 0], lo), hi), min(max(xy[i, 1], lo), hi)
-        worst = -math.inf        # the largest overlap left (the walls hold after a sweep)
-        for k in range(pairs.shape[0]):
-            i, j = pairs[k, 0], pairs[k, 1]
-            dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
-            worst = max(worst, 2.0 * radius - math.sqrt(dx * dx + dy * dy))
-        if worst <= tolerance:
+        k = _sweep_near(xy, pairs, near, count, movable, radius, touching, anchor, limit)
+        for rest in range(k + 1, pairs.shape[0]):
+            _push(xy, pairs[rest, 0], pairs[rest, 1], movable, radius, touching)
+        _walls(xy, movable, lo, hi)
+        if k < pairs.shape[0] or _farthest(xy, anchor) > limit:
+            anchor[:] = xy
+            count = _nearby(xy, pairs, (2.0 + NEAR) * radius, near)
+        if _resolved(xy, pairs, near, count, radius, tolerance, resolved):
             return 0
-        if np.abs(xy - start).max() > reach:
+        if _farthest(xy, start) > reach:
             return 1
     return 2
 
 
-def substeps(step: np.ndarray, pairs: np.ndarray, radius: float) -> int:
-    """
-    Sub-steps of one swarm: ceil(largest relative displacement of a candidate pair in the
-    step / R), at least 1, so that no two bodies close more than R between two projections
-    (they cannot pass through each other).
-
-    :param step: (N, 2) each robot's displacement of the free motion over the whole step [m]
-    """
-    if not len(pairs):
-        return 1
-    closing = step[pairs[:, 0]] - step[pairs[:, 1]]
-    return max(1, math.ceil(float(np.hypot(closing[:, 0], closing[:, 1]).max()) / radius))
+def _nearby(xy, pairs, distance, near):
+    """The pairs (indices into `pairs`) at most `distance` [m] apart, into near; their count."""
+    count = 0
+    for k in range(pairs.shape[0]):
+        i, j = pairs[k, 0], pairs[k, 1]
+        dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+        if dx * dx + dy * dy <= distance * distance:
+            near[count] = k
+            count += 1
+    return count
 
 
-def free_motion(poses: np.ndarray, v: np.ndarray, omega: np.ndarray, dt: float,
-                count: int) -> tuple[np.ndarray, np.ndarray]:
+def _sweep_near(xy, pairs, near, count, movable, radius, touching, anchor, limit):
+    """One sweep over the near pairs in pair order: K (pairs.shape[0]) when done, or the
+    index of the pair after whose push a robot had moved `limit` [m] from `anchor`."""
+    for a in range(count):
+        k = near[a]
+        i, j = pairs[k, 0], pairs[k, 1]
+        if _push(xy, i, j, movable, radius, touching) and (
+                _away(xy, anchor, i) > limit * limit or _away(xy, anchor, j) > limit * limit):
+            return k
+    return pairs.shape[0]
+
+
+def _away(xy, anchor, i):
+    """Squared distance [m^2] robot i moved from anchor."""
+    dx, dy = xy[i, 0] - anchor[i, 0], xy[i, 1] - anchor[i, 1]
+    return dx * dx + dy * dy
+
+
+def _push(xy, i, j, movable, radius, touching):
+    """Push robots i and j apart along their centre line if they overlap (a failed robot
+    does not move; coincident ones along x); whether they did."""
+    dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+    if dx * dx + dy * dy > touching or not (movable[i] or movable[j]):
+        return False
+    dist = math.sqrt(dx * dx + dy * dy)
+    overlap = 2.0 * radius - dist
+    if overlap <= 0.0:
+        return False
+    mi, mj = (1.0 if movable[i] else 0.0), (1.0 if movable[j] else 0.0)
+    ux, uy = (dx / dist, dy / dist) if dist > 0.0 else (1.0, 0.0)
+    si, sj = mi / (mi + mj) * overlap, mj / (mi + mj) * overlap
+    xy[i, 0], xy[i, 1] = xy[i, 0] - si * ux, xy[i, 1] - si * uy
+    xy[j, 0], xy[j, 1] = xy[j, 0] + sj * ux, xy[j, 1] + sj * uy
+    return True
+
+
+def _walls(xy, movable, lo, hi):
+    """Every live robot back into [lo, hi]^2 [m], in place."""
+    for i in range(xy.shape[0]):
+        if movable[i]:
+            xy[i, 0], xy[i, 1] = min(max(xy[i, 0], lo), hi), min(max(xy[i, 1], lo), hi)
+
+
+def _resolved(xy, pairs, near, count, radius, tolerance, clear):
+    """Whether no near pair overlaps by more than `tolerance` [m] (the first that does ends
+    the search; squared distances above `clear` [m^2] are clear without a square root)."""
+    for a in range(count):
+        i, j = pairs[near[a], 0], pairs[near[a], 1]
+        dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+        if dx * dx + dy * dy <= clear and 2.0 * radius - math.sqrt(dx * dx + dy * dy) > tolerance:
+            return False
+    return True
+
+
+def _farthest(xy, start):
+    """The largest coordinate change [m] of any robot since `start`."""
+    far = 0.0
+    for i in range(xy.shape[0]):
+        far = max(far, abs(xy[i, 0] - start[i, 0]), abs(xy[i, 1] - start[i, 1]))
+    return far
+
+
+def substeps(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
+             radius: float) -> np.ndarray:
     """
-    The displacements (B, count, N, 2) [m] of `count` sub-steps of dt [s] of the exact
-    unicycle motion (kinematics.integrate's arithmetic, sub-step after sub-step), and the
-    headings (B, N) [rad] after them (contacts do not turn a robot).
+    Sub-steps of each of B swarms: ceil(largest relative displacement of a candidate pair in
+    the step / R), at least 1, so that no two bodies close more than R between two
+    projections (they cannot pass through each other).
+
+    :param whole: (B, N, 2) each robot's displacement of the free motion over the step [m]
+    :param pairs, sizes: the candidate pairs (candidate_pairs)
+    :returns: (B,) int
     """
-    theta = poses[..., 2]
-    steps = np.empty(poses.shape[:1] + (count,) + poses.shape[1:2] + (2,))
-    for s in range(count):
-        after = kinematics.integrate(np.stack([np.zeros_like(theta), np.zeros_like(theta),
-                                               theta], axis=-1), v, omega, dt)
-        steps[:, s] = after[..., :2]
-        theta = after[..., 2]
+    closing = np.take_along_axis(whole, pairs[..., :1], 1) - \
+        np.take_along_axis(whole, pairs[..., 1:], 1)                     # (B, K, 2)
+    largest = np.where(np.arange(pairs.shape[1]) < sizes[:, None],
+                       np.hypot(closing[..., 0], closing[..., 1]), 0.0).max(axis=1, initial=0.0)
+    return np.maximum(1, np.ceil(largest / radius)).astype(np.intp)
+
+
+def free_motion(poses: np.ndarray, v: np.ndarray, omega: np.ndarray, t_s: float,
+                counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """
+    Swarm b's counts[b] sub-steps of t_s / counts[b] [s] of the exact unicycle motion
+    (kinematics.arc, sub-step after sub-step): the displacements (B, S, N, 2) [m] (S the
+    largest count; zero after a swarm's last), and the headings (B, N) [rad] after them
+    (contacts do not turn a robot).
+    """
+    dt = (t_s / counts)[:, None]
+    theta = poses[..., 2].copy()
+    steps = np.zeros((len(poses), int(counts.max(initial=1)), poses.shape[1], 2))
+    for s in range(steps.shape[1]):
+        rows = np.flatnonzero(counts > s)
+        dx, dy, theta[rows] = kinematics.arc(theta[rows], v[rows], omega[rows], dt[rows])
+        steps[rows, s, :, 0], steps[rows, s, :, 1] = dx, dy
     return steps, theta
 
 
@@ -147,30 +262,32 @@ def move(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
     :returns: (B, N, 3) postures without overlap beyond TOLERANCE R
     """
     out = poses.copy()
-    whole = free_motion(poses, v, omega, t_s, 1)[0][:, 0]            # (B, N, 2)
+    ones = np.ones(len(poses), dtype=np.intp)
+    whole = free_motion(poses, v, omega, t_s, ones)[0][:, 0]             # (B, N, 2)
     travel = 2.0 * np.abs(v).max(axis=-1, initial=0.0) * t_s          # what a step can close
-    pairs = [candidate_pairs(poses[b, :, :2], radius, travel[b]) for b in range(len(poses))]
-    counts = np.array([substeps(whole[b], pairs[b], radius) for b in range(len(poses))])
-    for count in np.unique(counts):
-        rows = np.flatnonzero(counts == count)
-        steps, out[rows, :, 2] = free_motion(poses[rows], v[rows], omega[rows],
-                                             t_s / count, int(count))
-        for k, b in enumerate(rows):
-            out[b, :, :2] = _run(poses[b, :, :2], steps[k], alive[b], radius, side,
-                                 travel[b], pairs[b])
+    pairs, sizes = candidate_pairs(poses[..., :2], radius, travel)
+    counts = substeps(whole, pairs, sizes, radius)
+    steps, out[..., 2] = free_motion(poses, v, omega, t_s, counts)
+    xy, movable = np.array(poses[..., :2], order='C'), np.ascontiguousarray(alive)
+    status, failed = np.zeros(len(poses), dtype=np.intp), np.zeros(len(poses), dtype=np.intp)
+    (kernels.project_all if kernels.AVAILABLE else project_all)(
+        xy, steps, counts, pairs, sizes, movable, radius, side, TOLERANCE * radius,
+        MAX_SWEEPS, 0.5 * REACH * radius + travel, status, failed)
+    for b in np.flatnonzero(status == 1):        # robots moved far: search again, go on
+        _search_again(xy[b], steps[b, :counts[b]], movable[b], radius, side, travel[b],
+                      int(failed[b]))
+    out[..., :2] = xy
     return out
 
 
-def _run(xy, steps, alive, radius, side, travel, pairs):
-    """One swarm's sub-steps, searching the candidate pairs again when robots moved far."""
+def _search_again(xy, steps, movable, radius, side, travel, first):
+    """One swarm's sub-steps from `first` on, in place, searching the candidate pairs again
+    (up to SEARCHES times) whenever robots moved far from where they were searched."""
     run = kernels.project if kernels.AVAILABLE else project
-    xy, movable = np.array(xy), np.ascontiguousarray(alive)
-    first, moved = 0, False
-    for _ in range(SEARCHES):
-        status, first = run(xy, steps, first, moved, pairs, movable, radius, side,
-                            TOLERANCE * radius, MAX_SWEEPS, 0.5 * REACH * radius + travel)
+    for _ in range(SEARCHES - 1):
+        pairs, sizes = candidate_pairs(xy[None], radius, np.array([travel]))
+        status, first = run(xy, steps, first, True, pairs[0, :sizes[0]], movable, radius,
+                            side, TOLERANCE * radius, MAX_SWEEPS,
+                            0.5 * REACH * radius + travel)
         if status != 1:
-            break
-        moved = True
-        pairs = candidate_pairs(xy, radius, travel)
-    return xy
+            return

@@ -80,6 +80,10 @@ def load() -> None:
     neighbour_lists(xy[0], 1.0, alive[0])
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
+    pairs, sizes = candidate_pairs(xy, np.ones(1))
+    project_all(xy.copy(), np.zeros((1, 1, 2, 2)), np.ones(1, dtype=np.intp), pairs, sizes,
+                alive, 1.0, 10.0, 0.01, 1, np.ones(1), np.zeros(1, dtype=np.intp),
+                np.zeros(1, dtype=np.intp))
 
 
 def _gridded(radii, n):
@@ -157,6 +161,39 @@ def nearest_farthest(range_: np.ndarray,
     _jit().nearest_farthest(np.ascontiguousarray(range_), np.ascontiguousarray(valid), near,
                             far, seen)
     return near, far, seen
+
+
+def candidate_pairs(xy: np.ndarray, distance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """
+    The pairs i < j of each of B swarms (xy (B, N, 2) [m]) at most distance[b] [m] apart,
+    sorted by i then j: the pairs a cKDTree's query_pairs gives (the same squared-distance
+    test), found over cell lists just wider than the distance. Returns (B, K, 2) pairs,
+    swarm b's in the first sizes[b] rows, and sizes (B,).
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    distance = np.ascontiguousarray(distance, dtype=float)
+    cell = np.where(distance > 0.0, distance * (1.0 + SLACK), np.inf)   # 0: one cell
+    sizes = np.zeros(len(xy), dtype=np.intp)
+    room = max(8 * xy.shape[1], _ROOM.get(xy.shape[1], 0))
+    while True:
+        out = np.zeros((len(xy), room, 2), dtype=np.intp)
+        _jit().candidate_pairs(xy, distance, cell, out, sizes)
+        if sizes.max(initial=0) <= room:
+            return out[:, :sizes.max(initial=0)], sizes
+        room = _ROOM[xy.shape[1]] = int(sizes.max() * 1.25)   # the next call starts there
+
+
+_ROOM: dict[int, int] = {}     # rows a swarm of N robots needed so far (a first guess only)
+
+
+def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np.ndarray,
+                sizes: np.ndarray, movable: np.ndarray, radius: float, side: float,
+                tolerance: float, sweeps: int, reach: np.ndarray, status: np.ndarray,
+                failed: np.ndarray) -> None:
+    """contacts.project_all, compiled, the swarms in parallel threads (the same bits)."""
+    _jit().project_all(xy, np.ascontiguousarray(steps), counts, np.ascontiguousarray(pairs),
+                       sizes, movable, float(radius), float(side), float(tolerance),
+                       int(sweeps), np.ascontiguousarray(reach, dtype=float), status, failed)
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,

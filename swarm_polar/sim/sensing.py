@@ -244,12 +244,9 @@ class KernelReadings(AllPairsReadings):
         if self._range is not None:
             return super().within(limit)
         reach = np.minimum(limit, np.broadcast_to(self.radius, (len(self.xy),)))
-        found = []
-        for b, xy in enumerate(self.xy):
-            i, j = _directed_pairs(xy, reach[b])
-            keep = self.alive[b, j]
-            found.append((np.full(keep.sum(), b), i[keep], j[keep]))
-        b, i, j = (np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
+        b, i, j = _directed_batch(self.xy, reach)
+        keep = self.alive[b, j]
+        b, i, j = b[keep], i[keep], j[keep]
         dx, dy = self._pair_delta(b, i, j)
         range_ = distance(dx, dy)
         near = range_ <= reach[b]
@@ -315,6 +312,25 @@ def _directed_pairs(xy, radius):
     pairs = cKDTree(xy).query_pairs(radius * (1.0 + TREE_SLACK), output_type='ndarray')
     return (np.concatenate([pairs[:, 0], pairs[:, 1]]),
             np.concatenate([pairs[:, 1], pairs[:, 0]]))
+
+
+def _directed_batch(xy, radius):
+    """
+    (b, i, j) of every ordered pair of B swarms' positions (B, N, 2) within a little more
+    than radius[b] (unordered): from the compiled cell lists (kernels.candidate_pairs, one
+    call for all swarms) when numba is there, else a cKDTree per swarm.
+    """
+    if kernels.AVAILABLE:
+        pairs, sizes = kernels.candidate_pairs(xy, radius * (1.0 + TREE_SLACK))
+        flat = pairs[np.arange(pairs.shape[1]) < sizes[:, None]]
+        b = np.repeat(np.arange(len(xy)), sizes)
+        return (np.concatenate([b, b]), np.concatenate([flat[:, 0], flat[:, 1]]),
+                np.concatenate([flat[:, 1], flat[:, 0]]))
+    found = []
+    for k in range(len(xy)):
+        i, j = _directed_pairs(xy[k], radius[k])
+        found.append((np.full(len(i), k), i, j))
+    return tuple(np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
 
 
 def _neighbours_tree(xy, radius):

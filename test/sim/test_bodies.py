@@ -154,3 +154,42 @@ def test_contact_metrics_reach_the_summary_and_the_table():
     assert 0 < timing['contact_time_mean'] <= timing['contact_time_max'] <= 300 * p.t_s
     points, _, _, _ = run_batch(p.replace(body_radius=0.0), [0])
     assert 'collisions' not in points['runs'][0]['timing']
+
+
+def test_the_compiled_pair_search_finds_the_pairs_a_kdtree_finds():
+    rng = np.random.default_rng(1)
+    largest = 0
+    for n, side, reach in ((100, 2.0, 0.3), (100, 80.0, 0.3), (1000, 20.0, 0.7), (2, 1.0, 5.0),
+                           (100, 1.0, 0.5)):
+        xy = rng.uniform(0.0, side, (3, n, 2))
+        xy[0, :n // 2] = np.round(xy[0, :n // 2] * 10) / 10      # exact ties at the distance
+        pairs, sizes = kernels.candidate_pairs(xy, np.full(3, reach))
+        for b in range(3):
+            assert np.array_equal(pairs[b, :sizes[b]], collisions.pairs_within(xy[b], reach))
+        largest = max(largest, sizes.max() / n)
+    assert largest > 8                      # a swarm outgrew the first guess of 8 N pairs
+
+
+def test_sweeping_only_the_near_pairs_pushes_as_sweeping_every_candidate(monkeypatch):
+    p = SwarmParams(behaviour='aggregation', robots=30, iterations=60, body_radius=R,
+                    workspace=2.0)
+    monkeypatch.setattr(kernels, 'AVAILABLE', False)          # contacts.NEAR read at run time
+    finals = []
+    for near in (1e9, contacts.NEAR, 0.05):       # 0.05: the list is made again very often
+        monkeypatch.setattr(contacts, 'NEAR', near)
+        engine = BatchEngine(p, seeds=[2])
+        engine.run()
+        finals.append(engine.poses.copy())
+    assert np.array_equal(finals[0], finals[1]) and np.array_equal(finals[0], finals[2])
+
+
+def test_avoidance_finds_the_same_neighbours_with_and_without_the_kernels(monkeypatch):
+    from swarm_polar.sim import sensing
+    xy = np.random.default_rng(3).uniform(0.0, 3.0, (4, 60, 2))
+    radius = np.array([0.3, 0.5, 0.0, 5.0])
+    found = []
+    for available in (True, False):
+        monkeypatch.setattr(kernels, 'AVAILABLE', available)
+        b, i, j = sensing._directed_batch(xy, radius)
+        found.append(sorted(zip(b.tolist(), i.tolist(), j.tolist(), strict=True)))
+    assert found[0] == found[1] and len(found[0]) > 100
