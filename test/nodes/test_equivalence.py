@@ -22,9 +22,10 @@ CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yam
 @pytest.mark.parametrize('config, processes', CASES)
 def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, processes):
     config, *extra = config.split()
-    if 'bodies' in config:
-        # numba compiles the contact kernel afresh: the world must do it before the first step
-        # (kernels.load), or its robots' sensing goes stale while it compiles
+    if 'avoidance=true' in extra:
+        # numba compiles every kernel afresh: the world must do it before the first step
+        # (kernels.load), or its robots' sensing goes stale while it compiles (once is enough:
+        # it takes ~30 s)
         ros_env = dict(ros_env, NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
     ros, ref = _both(tmp_path, ros_env, config, processes, 10, *extra)
     if 'rendezvous' in config:
