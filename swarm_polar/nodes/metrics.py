@@ -51,7 +51,8 @@ from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
 MAX_STEP = 2 ** 31 - 1    # an event's step beyond this is malformed (its stamp would overflow)
 
 EXTRA_WAIT = 30.0   # s at most before observing without some --topics (world start_timeout 60)
-SETTLE = 0.5        # s after the expected --topics are matched before observing
+SETTLE = 1.5        # s after the expected --topics are matched before observing (seen under
+#                     load: a robot's writer matched its reader 0.6 s after the reader did)
 
 
 def message_class(type_name):
