@@ -11,9 +11,10 @@ from swarm_polar.spawner.dds import MANY_PROCESSES
 
 from helpers import batch, ROOT, spawn
 
+# (lemniscate flocking over 3 processes runs with feedforward, which adds to it)
 CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 1),
          ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
-         ('flocking_lemniscate.yaml', 3), ('rendezvous.yaml', 1), ('rendezvous.yaml', 3),
+         ('rendezvous.yaml', 1), ('rendezvous.yaml', 3),
          ('flocking_lemniscate.yaml --set feedforward=true', 3), ('dispersion.yaml', 1),
          ('dispersion.yaml', 3), ('rendezvous.yaml --set rendezvous_point=41,37', 3),
          ('aggregation_bodies.yaml --set avoidance=true', 3), ('rendezvous_bodies.yaml', 1)]
