@@ -241,15 +241,22 @@ def project_all(xy, steps, counts, pairs, sizes, movable, radius, side, toleranc
 
 
 @numba.njit(**JIT)
+def _block(xi, yi, nx, ny, x0, y0, size):
+    """The 3 x 3 cells around the point (xi, yi): columns a0..a1 - 1, rows c0..c1 - 1."""
+    ci = min(int((xi - x0) / size), nx - 1)
+    cj = min(int((yi - y0) / size), ny - 1)
+    return max(ci - 1, 0), min(ci + 2, nx), max(cj - 1, 0), min(cj + 2, ny)
+
+
+@numba.njit(**JIT)
 def _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, out):
     """The robots robot i senses (unordered) into out, over its 3 x 3 cells; their count."""
     xi = x[i]
     yi = y[i]
-    ci = min(int((xi - x0) / size), nx - 1)
-    cj = min(int((yi - y0) / size), ny - 1)
+    a0, a1, c0, c1 = _block(xi, yi, nx, ny, x0, y0, size)
     k = 0
-    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
-        for c in range(max(cj - 1, 0), min(cj + 2, ny)):
+    for a in range(a0, a1):
+        for c in range(c0, c1):
             q = a * ny + c
             for s in range(start[q], start[q + 1]):
                 j = order[s]
@@ -311,11 +318,10 @@ def _pairs_of(x, y, distance, cell, out):
     found = np.empty(n, dtype=np.intp)
     k = 0
     for i in range(n):
-        ci = min(int((x[i] - x0) / size), nx - 1)
-        cj = min(int((y[i] - y0) / size), ny - 1)
+        a0, a1, c0, c1 = _block(x[i], y[i], nx, ny, x0, y0, size)
         m = 0
-        for a in range(max(ci - 1, 0), min(ci + 2, nx)):
-            for c in range(max(cj - 1, 0), min(cj + 2, ny)):
+        for a in range(a0, a1):
+            for c in range(c0, c1):
                 q = a * ny + c
                 for s in range(start[q], start[q + 1]):
                     j = order[s]
