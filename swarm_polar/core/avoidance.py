@@ -73,18 +73,20 @@ def safe_speed(v: ArrayLike, omega: ArrayLike, neighbours: Readings,
     if v.ndim == 0:     # one robot with readings (M,)
         return safe_speed(v[None], np.asarray(omega)[None], _Leading(neighbours), params)[0]
     owner, r, b = neighbours.within(reach(params))
+    owner = np.ravel_multi_index(owner, v.shape)       # one flat index: faster ufunc.at
     d = 2.0 * params.body_radius + params.safety_margin
     t = params.t_s
-    w = np.broadcast_to(np.asarray(omega, dtype=float), v.shape)[owner]
+    w = np.broadcast_to(np.asarray(omega, dtype=float), v.shape).ravel()[owner]
     chord = t * np.sinc(w * t / (2.0 * math.pi))    # c = v * chord (sinc(x) = sin(pi x)/(pi x))
     cos_b = np.cos(b - 0.5 * w * t)
     h = r * r - d * d
     scale = 4.0 * np.maximum(r, 1e-12) * chord * cos_b
     bound = np.divide(params.avoidance_gain * h, scale, out=np.zeros_like(h),
                       where=scale != 0.0)
-    upper = np.full(v.shape, np.inf)
-    lower = np.full(v.shape, -np.inf)
+    upper = np.full(v.size, np.inf)
+    lower = np.full(v.size, -np.inf)
     ahead, behind = cos_b > 0.0, cos_b < 0.0
-    np.minimum.at(upper, tuple(o[ahead] for o in owner), bound[ahead])
-    np.maximum.at(lower, tuple(o[behind] for o in owner), bound[behind])
+    np.minimum.at(upper, owner[ahead], bound[ahead])
+    np.maximum.at(lower, owner[behind], bound[behind])
+    upper, lower = upper.reshape(v.shape), lower.reshape(v.shape)
     return np.where(lower > upper, 0.0, np.clip(v, lower, upper))
