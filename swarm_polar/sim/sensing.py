@@ -244,14 +244,16 @@ class KernelReadings(AllPairsReadings):
         if self._range is not None:
             return super().within(limit)
         reach = np.minimum(limit, np.broadcast_to(self.radius, (len(self.xy),)))
-        b, i, j = _directed_batch(self.xy, reach)
-        keep = self.alive[b, j]
-        b, i, j = b[keep], i[keep], j[keep]
+        b, i, j = _pairs_batch(self.xy, reach)              # each pair once, i < j
         dx, dy = self._pair_delta(b, i, j)
-        range_ = distance(dx, dy)
+        range_ = distance(dx, dy)        # the same bits for j -> i: (-dx)^2 = dx^2
         near = range_ <= reach[b]
-        b, i, j, range_ = b[near], i[near], j[near], range_[near]
-        return (b, i), range_, self._bearing(dx[near], dy[near], self.theta[b, i], None)
+        b, i, j, dx, dy, range_ = b[near], i[near], j[near], dx[near], dy[near], range_[near]
+        b, i, j = np.concatenate([b, b]), np.concatenate([i, j]), np.concatenate([j, i])
+        dx, dy, range_ = np.concatenate([dx, -dx]), np.concatenate([dy, -dy]), np.tile(range_, 2)
+        keep = self.alive[b, j]
+        b, i, range_ = b[keep], i[keep], range_[keep]
+        return (b, i), range_, self._bearing(dx[keep], dy[keep], self.theta[b, i], None)
 
     def first_with(self, column: int, value: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """As Readings.first_with, in one fused pass while the arrays are not built."""
@@ -314,22 +316,20 @@ def _directed_pairs(xy, radius):
             np.concatenate([pairs[:, 1], pairs[:, 0]]))
 
 
-def _directed_batch(xy, radius):
+def _pairs_batch(xy, radius):
     """
-    (b, i, j) of every ordered pair of B swarms' positions (B, N, 2) within a little more
-    than radius[b] (unordered): from the compiled cell lists (kernels.candidate_pairs, one
-    call for all swarms) when numba is there, else a cKDTree per swarm.
+    (b, i, j) of every pair i < j of B swarms' positions (B, N, 2) within a little more than
+    radius[b] (unordered): from the compiled cell lists (kernels.candidate_pairs, one call for
+    all swarms) when numba is there, else a cKDTree per swarm.
     """
     if kernels.AVAILABLE:
         pairs, sizes = kernels.candidate_pairs(xy, radius * (1.0 + TREE_SLACK))
         flat = pairs[np.arange(pairs.shape[1]) < sizes[:, None]]
-        b = np.repeat(np.arange(len(xy)), sizes)
-        return (np.concatenate([b, b]), np.concatenate([flat[:, 0], flat[:, 1]]),
-                np.concatenate([flat[:, 1], flat[:, 0]]))
+        return np.repeat(np.arange(len(xy)), sizes), flat[:, 0], flat[:, 1]
     found = []
     for k in range(len(xy)):
-        i, j = _directed_pairs(xy[k], radius[k])
-        found.append((np.full(len(i), k), i, j))
+        pairs = cKDTree(xy[k]).query_pairs(radius[k] * (1.0 + TREE_SLACK), output_type='ndarray')
+        found.append((np.full(len(pairs), k), pairs[:, 0], pairs[:, 1]))
     return tuple(np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
 
 

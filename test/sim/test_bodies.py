@@ -190,6 +190,6 @@ def test_avoidance_finds_the_same_neighbours_with_and_without_the_kernels(monkey
     found = []
     for available in (True, False):
         monkeypatch.setattr(kernels, 'AVAILABLE', available)
-        b, i, j = sensing._directed_batch(xy, radius)
+        b, i, j = sensing._pairs_batch(xy, radius)
         found.append(sorted(zip(b.tolist(), i.tolist(), j.tolist(), strict=True)))
-    assert found[0] == found[1] and len(found[0]) > 100
+    assert found[0] == found[1] and len(found[0]) > 50
