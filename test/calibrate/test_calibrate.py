@@ -136,10 +136,13 @@ def test_ctrl_c_keeps_the_trials_told_so_far(tmp_path):
     import time
     spec_file = _target_file(tmp_path / 'targets.yaml', _known_spec(seeds=3))
     out = tmp_path / 'out'
+    # SIGINT as a terminal delivers it, also when the suite itself was started in the
+    # background (a shell's background job inherits SIGINT ignored, and Python keeps that)
     proc = subprocess.Popen([sys.executable, '-m', 'swarm_polar', 'calibrate', '--target',
                              str(spec_file), '--trials', '100000', '--batch', '2', '--out',
                              str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     spec = targets.load(str(spec_file))
     deadline = time.monotonic() + 60
     told = 0
