@@ -306,12 +306,15 @@ def _neighbours_dense(xy):
     return dx, dy, None, ~np.eye(n, dtype=bool)[None]
 
 
+def _tree_pairs(xy, radius):
+    """(K, 2) pairs i < j of one swarm's positions (N, 2) within a little more than `radius`
+    (a cKDTree's own rounding must not drop a pair the exact test d <= r keeps), unordered."""
+    return cKDTree(xy).query_pairs(radius * (1.0 + TREE_SLACK), output_type='ndarray')
+
+
 def _directed_pairs(xy, radius):
-    """
-    (i, j) of every ordered pair of one swarm's positions (N, 2) within a little more than
-    `radius` (a cKDTree's own rounding must not drop a pair the exact test d <= r keeps).
-    """
-    pairs = cKDTree(xy).query_pairs(radius * (1.0 + TREE_SLACK), output_type='ndarray')
+    """(i, j) of every ordered pair of one swarm's positions (N, 2) of _tree_pairs."""
+    pairs = _tree_pairs(xy, radius)
     return (np.concatenate([pairs[:, 0], pairs[:, 1]]),
             np.concatenate([pairs[:, 1], pairs[:, 0]]))
 
@@ -328,7 +331,7 @@ def _pairs_batch(xy, radius):
         return np.repeat(np.arange(len(xy)), sizes), flat[:, 0], flat[:, 1]
     found = []
     for k in range(len(xy)):
-        pairs = cKDTree(xy[k]).query_pairs(radius[k] * (1.0 + TREE_SLACK), output_type='ndarray')
+        pairs = _tree_pairs(xy[k], radius[k])
         found.append((np.full(len(pairs), k), pairs[:, 0], pairs[:, 1]))
     return tuple(np.concatenate(parts).astype(np.intp) for parts in zip(*found, strict=True))
 
