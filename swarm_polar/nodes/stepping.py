@@ -12,9 +12,19 @@ When the world steps: the two strategies of the world node's parameter `mode`.
 - `Realtime` advances on a wall-clock timer (t_s / realtime_factor) with the latest commands;
   a robot silent for more than `deadline` s is failed.
 
+  A robot's first command may take up to `start_timeout` (when longer than `deadline`). DDS
+  matches the two ends of a topic separately: the world starts once it has matched every
+  robot's writer, but a robot can publish only once its own writer has matched the world's
+  reader. At N = 1000 the world announces over 3000 endpoints to every robot process; the last
+  robots matched it 0.3 s before it started on this machine, which makes this the likely cause
+  of 238 healthy robots failed for silence in a 30-step run on a slower one. Lockstep keeps
+  `deadline` for the first step: it waits for every answer anyway, and a robot killed at the
+  start is failed after `deadline`, not `start_timeout`.
+
 Each strategy talks to the node through: node.answers / node.expected (answers of the step),
 node.advance(), node.fail(i, reason), node.answered() (mask), node.resend_compass(i),
-node.sent_at (when the step's sensing went out), node.alive (live robots).
+node.sent_at (when the step's sensing went out), node.alive (live robots), node.last_heard and
+node.heard (when a robot's last command came, and whether one came since the start).
 """
 
 import time
@@ -69,6 +79,7 @@ class Realtime:
     def __init__(self, node, world_params):
         self.node = node
         self.deadline = world_params.deadline
+        self.start_timeout = world_params.start_timeout
         self.period = node.params.t_s / world_params.realtime_factor
         self.command_timeout = world_params.command_timeout
         self.ticks = []
@@ -94,10 +105,14 @@ class Realtime:
         """Answers only update the latest commands."""
 
     def on_timer(self, now):
-        """Fail the robots silent for longer than the deadline."""
+        """Fail the robots silent for longer than the deadline (start_timeout before their
+        first answer)."""
         node = self.node
-        for i in np.flatnonzero(node.alive & (now - node.last_heard > self.deadline)):
-            node.fail(i, f'silent for more than deadline = {self.deadline} s')
+        first = max(self.start_timeout, self.deadline)   # before a robot's first command
+        limit = np.where(node.heard, self.deadline, first)
+        for i in np.flatnonzero(node.alive & (now - node.last_heard > limit)):
+            name = 'deadline' if limit[i] == self.deadline else 'start_timeout'
+            node.fail(i, f'silent for more than {name} = {limit[i]} s')
 
     def timing(self):
         """How closely the step period was held [s]."""

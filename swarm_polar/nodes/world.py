@@ -107,6 +107,7 @@ class WorldNode(Node):
         self.answers = 0       # distinct answers (cmd_vel, broadcast) of this step so far
         self.expected = 0      # answers that complete the step
         self.last_heard = np.zeros(n)
+        self.heard = np.zeros(n, dtype=bool)     # a command came since the run started
         self.rejections = Rejections(self.get_logger().warning)
         self.state = 'waiting'
         self.sent_at = 0.0
@@ -259,6 +260,7 @@ class WorldNode(Node):
         self.answers += not self.got_cmd[i]
         self.got_cmd[i] = True
         self.last_heard[i] = time.monotonic()
+        self.heard[i] = True
         self.stepping.on_answer()
 
     def on_payload(self, i, data):

@@ -80,9 +80,11 @@ def _spin(executor, until, timeout=10.0):
 class FakeRobot(Node):
     """Answers every step of robot_0 with a scripted command."""
 
-    def __init__(self, ctx, commands):
+    def __init__(self, ctx, commands, silent_for=0.0):
         super().__init__('fake', context=ctx)
         self.commands = list(commands)
+        self.silent_for = silent_for   # s from its first reading in which it does not answer
+        self.first_reading = None
         self.steps = 0
         self.pub = self.create_publisher(Twist, 'robot_0/cmd_vel', QOS)
         self.create_subscription(Float64MultiArray, 'robot_0/rab', self.on_rab, QOS)
@@ -92,6 +94,9 @@ class FakeRobot(Node):
                                  lambda m: self.events.append(json.loads(m.data)), EVENTS_QOS)
 
     def on_rab(self, msg):
+        self.first_reading = self.first_reading or time.monotonic()
+        if time.monotonic() - self.first_reading < self.silent_for:
+            return
         command = self.commands[min(self.steps, len(self.commands) - 1)]
         self.steps += 1
         if isinstance(command, bytes):
@@ -157,6 +162,39 @@ def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
     ex.shutdown()
     world.destroy_node()
     fake.destroy_node()
+
+
+def _finish(ctx, world, fake):
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(world)
+    ex.add_node(fake)
+    assert _spin(ex, lambda: any(e['event'] == 'finished' for e in fake.events), timeout=30)
+    ex.shutdown()
+    world.destroy_node()
+    fake.destroy_node()
+    return [e for e in fake.events if e['event'] == 'failed']
+
+
+REALTIME = {'mode': 'realtime', 'realtime_factor': 4.0, 'deadline': 0.5, 'start_timeout': 2.0}
+
+
+def test_realtime_gives_a_robot_start_timeout_for_its_first_command(ctx):
+    # A robot whose writer matched the world's reader late (stepping.py): silent for 1 s after
+    # the start, longer than deadline, it is not failed; it stands still until it answers.
+    fake = FakeRobot(ctx, [(0.5, 0.0)], silent_for=1.0)
+    world = _world(ctx, iterations=40, **REALTIME)
+    assert _finish(ctx, world, fake) == [] and world.ok and world.alive[0]
+    assert fake.steps > 0 and world.poses[0, 0] != scenarios.initial_postures(
+        world.params, world.params.seed)[0, 0]       # it moved once it answered
+
+
+def test_realtime_fails_a_robot_that_never_answers_at_start_timeout(ctx):
+    fake = FakeRobot(ctx, [(None, None)])
+    world = _world(ctx, iterations=1000, **REALTIME)
+    failed = _finish(ctx, world, fake)
+    assert len(failed) == 1 and 'start_timeout = 2.0 s' in failed[0]['reason']
+    assert failed[0]['step'] * world.params.t_s / 4.0 >= 1.5   # not at deadline = 0.5 s
+    assert not world.ok
 
 
 def _robot_and_probe(ctx):
