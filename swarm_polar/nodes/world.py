@@ -97,6 +97,7 @@ class WorldNode(Node):
         self.world = World(p)
         if p.body_radius > 0.0 or kernels.worth(1, p.robots):
             kernels.load()   # before the robots wait on a step (kernels.load)
+            kernels.single_thread()
         self.stepping = STRATEGIES[self.world_params.mode](self, self.world_params)
         n, behaviour = p.robots, behaviours.get(p.behaviour)
         self.n_payload = len(behaviour.PAYLOAD)

@@ -66,10 +66,10 @@ def dense_sensing(xy: np.ndarray, radius: ArrayLike,
 
 def load() -> None:
     """
-    Compile every kernel now (or load it from numba's cache: ~0.5 s a process; a fresh
-    checkout compiles for a few seconds), so that no later step pays for it. The ROS world calls
-    this before it waits for robots: a world stalled in its first step would let the robots'
-    sensing go stale.
+    Compile every kernel now (or load it from numba's cache: ~2 s a process; with an empty
+    cache, as in a fresh checkout, compiling takes ~40 s), so that no later step pays for it.
+    The ROS world calls this before it waits for robots: a world stalled in its first step
+    would let the robots' sensing go stale.
     """
     if not AVAILABLE:
         return
@@ -84,6 +84,20 @@ def load() -> None:
     project_all(xy.copy(), np.zeros((1, 1, 2, 2)), np.ones(1, dtype=np.intp), pairs, sizes,
                 alive, 1.0, 10.0, 0.01, 1, np.ones(1), np.zeros(1, dtype=np.intp),
                 np.zeros(1, dtype=np.intp))
+
+
+def single_thread() -> None:
+    """
+    Run the kernels called from this thread on one thread (numba.set_num_threads): the same
+    results (every row of every kernel is computed on its own). For the ROS world, whose
+    robots need the cores: its one swarm gives the kernels that run swarms in parallel nothing
+    to share, and the waiting OpenMP threads of each parallel call spun on the robots' cores
+    (lockstep rendezvous_bodies.yaml, 10 robots: 25% less CPU for the whole run). At N = 1000
+    its sensing and integration take 41 instead of 32 ms a step, with less CPU in all.
+    """
+    if AVAILABLE:
+        import numba
+        numba.set_num_threads(1)
 
 
 def _gridded(radii, n):

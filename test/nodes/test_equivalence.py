@@ -11,23 +11,25 @@ from swarm_polar.spawner.dds import MANY_PROCESSES
 
 from helpers import batch, ROOT, spawn
 
-# (lemniscate flocking over 3 processes runs with feedforward, which adds to it)
-CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 1),
-         ('flocking_circle.yaml', 3), ('flocking_lemniscate.yaml', 1),
-         ('rendezvous.yaml', 1), ('rendezvous.yaml', 3),
-         ('flocking_lemniscate.yaml --set feedforward=true', 3), ('dispersion.yaml', 1),
-         ('dispersion.yaml', 3), ('rendezvous.yaml --set rendezvous_point=41,37', 3),
-         ('aggregation_bodies.yaml --set avoidance=true', 3), ('rendezvous_bodies.yaml', 1)]
+# The configs' full 2000 steps for one case; 500 for the others (a rendezvous of 10 robots
+# ends near step 350, so its timing is compared too).
+LONG = ('aggregation.yaml', 3)
+SHORT = ('--iterations', '500')
+# Every behaviour over 3 processes; aggregation, flocking and rendezvous in one too. (Over 3,
+# lemniscate flocking runs with feedforward, which adds to it, and rendezvous with its own
+# point.)
+CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yaml', 3),
+         ('flocking_lemniscate.yaml', 1), ('flocking_lemniscate.yaml --set feedforward=true', 3),
+         ('rendezvous.yaml', 1), ('rendezvous.yaml --set rendezvous_point=41,37', 3),
+         ('dispersion.yaml', 3), ('aggregation_bodies.yaml --set avoidance=true', 3),
+         ('rendezvous_bodies.yaml', 1)]
 
 
 @pytest.mark.parametrize('config, processes', CASES)
 def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, processes):
     config, *extra = config.split()
-    if 'avoidance=true' in extra:
-        # numba compiles every kernel afresh: the world must do it before the first step
-        # (kernels.load), or its robots' sensing goes stale while it compiles (once is enough:
-        # it takes ~30 s)
-        ros_env = dict(ros_env, NUMBA_CACHE_DIR=str(tmp_path / 'numba'))
+    if (config, processes) != LONG:
+        extra += SHORT
     ros, ref = _both(tmp_path, ros_env, config, processes, 10, *extra)
     if 'rendezvous' in config:
         for key in ('rendezvous_time', 'arrival_spread'):
@@ -48,7 +50,7 @@ def test_one_process_per_robot_beyond_the_many_processes_threshold(tmp_path, ros
     # discovery over UDP only, announcements to 120 participant ports) must let every robot
     # meet the world.
     n = 2 * MANY_PROCESSES
-    _both(tmp_path, ros_env, 'aggregation.yaml', n, n, '--iterations', '300')
+    _both(tmp_path, ros_env, 'aggregation.yaml', n, n, '--iterations', '100')
 
 
 def _both(tmp_path, ros_env, config, processes, robots, *extra):

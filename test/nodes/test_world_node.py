@@ -4,6 +4,8 @@
 
 import json
 import math
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -307,3 +309,43 @@ def test_a_metrics_node_that_only_publishes_is_not_an_observer_the_world_waits_f
     assert _spin(ex, lambda: len(poses) >= 3 and metrics.observing, timeout=20)
     assert world.step_index >= len(poses) - 1 and robot.steps >= 2
     _close(ex, world, robot, metrics, monitor)
+
+
+# A world node constructed, then stepped as it would be once robots answer: which of the numba
+# kernels gained a compiled (or cache-loaded) signature in the steps? (JSON on stdout)
+_STEPPED_AFTER_LOADING = """
+import json, sys
+import numba, numpy as np, rclpy
+from rclpy.parameter import Parameter
+from swarm_polar.nodes.world import WorldNode
+from swarm_polar.sim import _jit
+
+def signatures():
+    return {name: len(f.signatures) for name, f in vars(_jit).items()
+            if isinstance(f, numba.core.registry.CPUDispatcher)}
+
+rclpy.init()
+world = WorldNode(parameter_overrides=[Parameter(k, value=v)
+                                       for k, v in json.loads(sys.argv[1]).items()])
+before = signatures()
+n = world.params.robots
+for k in range(40):    # driving into each other, turning
+    world.world.sense()
+    world.world.advance(np.full((1, n), 1.0), np.full((1, n), 0.3 * (k % 3 - 1)),
+                        np.zeros((1, n, 0)))
+print(json.dumps({'before': before, 'after': signatures()}))
+"""
+
+
+def test_the_world_node_loads_every_kernel_it_steps_with_before_it_waits(ros_env):
+    # A kernel compiled (~40 s with an empty numba cache) or loaded in a step would stall that
+    # step, and the robots' sensing would go stale meanwhile (kernels.load, ARCHITECTURE.md):
+    # once constructed, before waiting for robots, the world has every signature its steps use
+    # (30 bodies in a 3 m room: contacts in every step).
+    out = subprocess.run([sys.executable, '-c', _STEPPED_AFTER_LOADING,
+                          json.dumps({'behaviour': 'aggregation', 'robots': 30, 'workspace': 3.0,
+                                      'body_radius': 0.06, 'sensing_radius': 2.0})], env=ros_env,
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    found = json.loads(out.splitlines()[-1])
+    assert found['before'] == found['after']
+    assert sum(found['before'].values()) >= 5     # the kernels are there, loaded
