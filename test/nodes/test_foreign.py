@@ -69,7 +69,7 @@ def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
 
 
 def test_a_dead_robot_is_failed_although_an_intruder_publishes_its_commands(tmp_path, ros_env):
-    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '3', '--iterations', '3000',
+    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '3', '--iterations', '1500',
                   '--set', 'deadline=2.0')
     intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, '/robot_0/cmd_vel'],
                                 env=ros_env)

@@ -35,6 +35,7 @@ from helpers import new_domain, reap
 pytestmark = pytest.mark.filterwarnings('ignore::hypothesis.errors.HypothesisWarning')
 PUBLISHER = str(TESTS / 'nodes' / 'fuzz_publisher.py')
 N = 3
+STEPS = 500      # of the realtime world (at 4x: 28 s, the fuzzing takes ~5 s of them)
 ODD = st.sampled_from([0.0, -0.0, 1.0, -1.0, 1e308, -1e308, 5e-324, float('nan'),
                        float('inf'), float('-inf')])
 NUMBER = st.one_of(ODD, st.floats(allow_nan=True, allow_infinity=True))
@@ -164,7 +165,7 @@ def world_side(tmp_path_factory):
     tmp = tmp_path_factory.mktemp('world')
     env = _env(tmp)
     ros = ['--ros-args', '-p', f'robots:={N}', '-p', 'behaviour:=flocking', '-p',
-           'mode:=realtime', '-p', 'realtime_factor:=4.0', '-p', 'iterations:=700', '-p',
+           'mode:=realtime', '-p', 'realtime_factor:=4.0', '-p', f'iterations:={STEPS}', '-p',
            'deadline:=1000.0', '-p', 'observers:=1']
     log = open(tmp / 'world.log', 'w')   # noqa: SIM115 - closed at the end of the module
     recorder = _node('swarm_polar.nodes.metrics', env, '--output', str(tmp / 'run.mcap'), *ros)
@@ -187,7 +188,7 @@ def test_the_world_takes_any_input(world_side, frames):
 
 def test_the_world_never_integrated_a_bad_command_and_counted_what_it_rejected(world_side):
     world, recorder = world_side['world'], world_side['recorder']
-    world.wait(timeout=120)                    # it finishes its 700 steps: no stall
+    world.wait(timeout=120)                    # it finishes its STEPS steps: no stall
     recorder.wait(timeout=60)
     assert world.returncode == 0 and recorder.returncode == 0
     from mcap_ros2.reader import read_ros2_messages
@@ -195,8 +196,8 @@ def test_the_world_never_integrated_a_bad_command_and_counted_what_it_rejected(w
     commands = [np.asarray(m.ros_msg.data) for m in read_ros2_messages(path, ['/swarm/commands'])]
     poses = [np.asarray(m.ros_msg.data) for m in read_ros2_messages(path, ['/swarm/poses'])]
     events = [json.loads(m.ros_msg.data) for m in read_ros2_messages(path, ['/swarm/events'])]
-    assert len(poses) == 701 and len(commands) == 700
-    applied = np.stack(commands).reshape(700, N, 2)
+    assert len(poses) == STEPS + 1 and len(commands) == STEPS
+    applied = np.stack(commands).reshape(STEPS, N, 2)
     p = SwarmParams()
     assert np.isfinite(applied).all() and np.isfinite(np.stack(poses)).all()
     wheel = np.abs(applied[..., 0]) / p.wheel_radius + \

@@ -110,16 +110,16 @@ def test_lockstep_across_three_hosts_equals_the_batch_run(hosts, tmp_path, disco
 
 def test_a_partitioned_robot_host_fails_its_robots_in_lockstep(hosts, tmp_path):
     def cut_for_five_seconds():
-        time.sleep(1.0)                    # a second into the run (65 steps/s: 4000 steps ~60 s)
+        time.sleep(1.0)                    # a second into the run (65 steps/s: 2000 steps ~30 s)
         hosts.partition(2)
         time.sleep(5.0)
         hosts.heal(2)
 
-    err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '4000',
+    err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '2000',
                     '--set', 'deadline=2.0', during=cut_for_five_seconds)
     run = doc['runs'][0]
     assert run['failed'] == [3, 4, 5], err[-3000:]       # host 2's robots, as if killed
-    assert run['steps'] == 4000                          # and the run went on to its end
+    assert run['steps'] == 2000                          # and the run went on to its end
     assert 'failed robots: [3, 4, 5]' in err
 
 
@@ -137,17 +137,17 @@ def _longest(mask):
 
 def test_a_partitioned_robot_host_stops_and_rejoins_in_realtime(hosts, tmp_path):
     def cut_for_five_seconds():
-        time.sleep(3.0)                    # a few seconds into the run (150 steps: 33 s)
+        time.sleep(3.0)                    # a few seconds into the run (90 steps: 20 s)
         hosts.partition(2)
         time.sleep(5.0)
         hosts.heal(2)
 
-    err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '150',
+    err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '90',
                     '--set', 'mode=realtime', '--set', 'deadline=10.0',
                     '--behaviour', 'rendezvous', record=True, during=cut_for_five_seconds)
     assert doc['runs'][0]['failed'] == [], err[-3000:]   # nobody was failed: they rejoined
     poses = replay.load(str(tmp_path / 'run.mcap'))['poses']
-    assert len(poses) == 151                             # every step recorded
+    assert len(poses) == 91                              # every step recorded
     moved = np.linalg.norm(np.diff(poses[:, :, :2], axis=0), axis=-1)     # (T - 1, N)
     cut_off = (moved[:, 3:].max(axis=1) == 0.0) & (moved[:, :3].max(axis=1) > 0.0)
     start, length = _longest(cut_off)

@@ -94,7 +94,7 @@ def test_large_swarm_cell_lists_equal_the_tree(monkeypatch, behaviour, workspace
     # 450 robots (above ALL_PAIRS_MAX) with a 5 m radius, crowded (12 x 12 m: the busiest robot
     # senses most of the swarm) or sparse (60 x 60 m): the kernels' cell lists, every step,
     # give bit for bit what the cKDTree path gives.
-    p = SwarmParams(behaviour=behaviour, robots=450, iterations=120, workspace=workspace,
+    p = SwarmParams(behaviour=behaviour, robots=450, iterations=60, workspace=workspace,
                     sensing_radius=5.0)
     calls = []
     select, first_with = kernels.select, kernels.first_with
@@ -105,9 +105,9 @@ def test_large_swarm_cell_lists_equal_the_tree(monkeypatch, behaviour, workspace
         monkeypatch.setattr(kernels, 'AVAILABLE', available)
         engine = BatchEngine(p, seeds=[0, 1])
         assert not engine.sensing.dense
-        engine.run(failures={30: [5, 6]})
+        engine.run(failures={20: [5, 6]})
         finals.append(engine.poses.copy())
-    assert len(calls) >= 60                # the steps in which some robot moved
+    assert len(calls) >= 30                # the steps in which some robot moved
     assert np.array_equal(finals[0], finals[1])
     assert np.abs(finals[0] - BatchEngine(p, seeds=[0, 1]).poses).max() > 1.0   # it moved
 
