@@ -77,7 +77,7 @@ def make_plan(seeds=20, quick=False):
                           'dropout': (0.0, 0.3)},
             scale_sizes=(100, 300), scale_iterations=50, scale_budget=10.0,
             ros_seeds=(0,), ros_iterations=300, body_sizes=(10,), body_iterations=300,
-            body_seeds=s[:2], calib_trials=8, calib_batch=4, calib_seeds=2,
+            body_seeds=s[:2], calib_trials=8, calib_batch=8, calib_seeds=2,
             calib_scan_points=2)
     s = tuple(range(seeds))
     return Plan(
