@@ -37,7 +37,8 @@ def test_1000_robots_in_realtime_are_recorded_every_step(tmp_path, ros_env):
                    json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]
     run = ros['runs'][0]
-    assert run['steps'] == steps and run['failed'] == [], run['failed'][:10]
+    why = [line for line in r.stderr.splitlines() if ' failed at step ' in line]
+    assert run['steps'] == steps and run['failed'] == [], (len(why), why[:5], why[-5:])
     assert run['realtime']['period_target'] == 0.22
     counts = collections.Counter()
     with open(path, 'rb') as stream:
