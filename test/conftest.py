@@ -9,6 +9,7 @@ the repository's own checks at the top). Shared helpers live in helpers.py besid
 
 import os
 import pathlib
+import subprocess
 import sys
 
 import pytest
@@ -17,6 +18,17 @@ TESTS = pathlib.Path(__file__).resolve().parent
 ROOT = TESTS.parent            # the repository
 CONFIG = ROOT / 'config'       # the shipped params files
 sys.path.insert(0, str(TESTS))   # `import helpers` from every test folder
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Remove the shared-memory segments of the node processes the tests killed (SIGKILL leaves
+    them in /dev/shm, ~33 MB each: 11 GB of memory on a developer machine after a few dozen
+    runs, which slowed it)."""
+    from helpers import zombie_segments
+    try:
+        zombie_segments()
+    except (OSError, subprocess.SubprocessError, AttributeError):
+        pass   # no fastdds tool: nothing to clean with
 
 
 @pytest.fixture

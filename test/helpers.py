@@ -201,3 +201,14 @@ class Hosts:
     def heal(self, k):
         """Undo partition(k)."""
         self.nft(k, 'delete table inet cut\n')
+
+
+def zombie_segments():
+    """Clean Fast DDS's shared-memory leftovers of dead processes (`fastdds shm clean`, which
+    the rmw wheel ships; it keeps what a live participant holds): how many segments there
+    were."""
+    import re
+    tool = pathlib.Path(sys.executable).parent / 'fastdds'
+    out = subprocess.run([str(tool), 'shm', 'clean'], capture_output=True, text=True,
+                         timeout=60, check=True).stdout
+    return int(re.search(r'(\d+) zombie segments cleaned', out).group(1))
