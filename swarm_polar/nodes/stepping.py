@@ -16,8 +16,8 @@ When the world steps: the two strategies of the world node's parameter `mode`.
   matches the two ends of a topic separately: the world starts once it has matched every
   robot's writer, but a robot can publish only once its own writer has matched the world's
   reader. At N = 1000 the world announces over 3000 endpoints to every robot process; the last
-  robots matched it 0.3 s before it started on this machine, which makes this the likely cause
-  of 238 healthy robots failed for silence in a 30-step run on a slower one. Lockstep keeps
+  robots matched it only 0.3 s before it started on this machine, and a robot still matching
+  after the start would be failed for silence after `deadline`. Lockstep keeps
   `deadline` for the first step: it waits for every answer anyway, and a robot killed at the
   start is failed after `deadline`, not `start_timeout`.
 
