@@ -150,30 +150,22 @@ def test_world_rejects_non_finite_commands_and_applies_wheel_limits(ctx):
 def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
     fake = FakeRobot(ctx, [(0.1, 0.0), (0.1, 0.0), (None, None)])
     world = _world(ctx)
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(world)
-    ex.add_node(fake)
-    assert _spin(ex, lambda: any(e['event'] == 'finished' for e in fake.events), timeout=30)
+    failed = _finish(ctx, world, fake)
     assert not world.alive[0]
-    failed = [e for e in fake.events if e['event'] == 'failed']
     assert failed and failed[0]['robot'] == 'robot_0' and failed[0]['step'] == 2
     assert 'deadline' in failed[0]['reason']
     # nobody left to simulate: the world gives up at once instead of stepping an empty swarm
     # once per deadline until the last iteration
     assert world.state == 'finished' and not world.ok and world.step_index == 2
-    ex.shutdown()
-    world.destroy_node()
-    fake.destroy_node()
 
 
 def _finish(ctx, world, fake):
+    """Spin the world and a FakeRobot until the world's 'finished' event; its 'failed' events."""
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(world)
     ex.add_node(fake)
     assert _spin(ex, lambda: any(e['event'] == 'finished' for e in fake.events), timeout=30)
-    ex.shutdown()
-    world.destroy_node()
-    fake.destroy_node()
+    _close(ex, world, fake)
     return [e for e in fake.events if e['event'] == 'failed']
 
 
@@ -195,7 +187,8 @@ def test_realtime_fails_a_robot_that_never_answers_at_start_timeout(ctx):
     world = _world(ctx, iterations=1000, **REALTIME)
     failed = _finish(ctx, world, fake)
     assert len(failed) == 1 and 'start_timeout = 2.0 s' in failed[0]['reason']
-    assert failed[0]['step'] * world.params.t_s / 4.0 >= 1.5   # not at deadline = 0.5 s
+    period = world.params.t_s / REALTIME['realtime_factor']
+    assert failed[0]['step'] * period >= 1.5   # not at deadline = 0.5 s
     assert not world.ok
 
 
