@@ -110,7 +110,8 @@ class WorldParams(Validated):
                            's', lo=0.0, lo_open=True)
     realtime_factor: float = spec(1.0, 'realtime mode: sim seconds per wall second', '',
                                   lo=0.0, lo_open=True)
-    start_timeout: float = spec(60.0, 'wait at most this long for all robots to connect', 's',
+    start_timeout: float = spec(60.0, 'wait at most this long for all robots to connect '
+                                "(realtime: and for a robot's first command)", 's',
                                 lo=0.0, lo_open=True)
     observers: int = spec(0, 'swarm/poses subscribers (monitor, recorder) to wait for', '',
                           lo=0)
