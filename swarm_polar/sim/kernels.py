@@ -67,7 +67,8 @@ def dense_sensing(xy: np.ndarray, radius: ArrayLike,
 def load() -> None:
     """
     Compile every kernel now (or load it from numba's cache: ~2 s a process; with an empty
-    cache, as in a fresh checkout, compiling takes ~40 s), so that no later step pays for it.
+    cache compiling takes ~35-40 s, which scripts/setup_env.sh does once), so that no later
+    step pays for it.
     The ROS world calls this before it waits for robots: a world stalled in its first step
     would let the robots' sensing go stale.
     """
