@@ -9,8 +9,8 @@ Every process reads one generated params file holding the fully merged parameter
 --params-file < run options < --set), so all nodes agree. The spawner hosts a small monitor
 node that prints progress from /clock and swarm/events, stops every process it started when the
 run ends or on Ctrl-C, and exits 0 when the run finished, 1 when a node crashed or the run did
-not finish, 2 for a user mistake, 130 on Ctrl-C (after writing the --json summary of the steps
-so far).
+not finish, 2 for a user mistake, 130 on Ctrl-C or SIGTERM (after writing the --json summary
+of the steps so far).
 """
 
 import argparse
@@ -150,15 +150,18 @@ def run(args):
     """Run the swarm; leaves the process with the exit status (processes.leave)."""
     interrupted = []
 
-    def on_sigint(signum, frame):
+    def on_interrupt(signum, frame):
         # Ctrl-C / SIGINT always stops the swarm, even when the spawner was started from a
-        # non-interactive shell in the background (which starts it with SIGINT ignored). The
-        # status says so even if the KeyboardInterrupt is swallowed on its way.
+        # non-interactive shell in the background (which starts it with SIGINT ignored), and
+        # so does SIGTERM (`timeout`, `kill`, a service manager): dying at once would leave the
+        # children only their parent-death SIGTERM, which a child stuck in C code or stopped
+        # never acts on. The status says so even if the KeyboardInterrupt is swallowed.
         interrupted.append(signum)
         if len(interrupted) == 1:   # later ones: the stop (SIGINT, SIGTERM, SIGKILL) goes on
             raise KeyboardInterrupt
 
-    signal.signal(signal.SIGINT, on_sigint)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_interrupt)
     run_plan = plan(args)
     tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
     env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),

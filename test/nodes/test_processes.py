@@ -158,6 +158,32 @@ def test_ctrl_c_stops_every_process_within_seconds(ros_env):
         reap(proc)
 
 
+def test_sigterm_to_the_spawner_stops_even_a_child_that_cannot_act_on_signals(ros_env):
+    # `timeout` or a service manager stops the spawner with SIGTERM. A child stuck in C code
+    # never runs its Python signal handler; a SIGSTOPped world stands for it here. The spawner
+    # must escalate to SIGKILL rather than die and leave it to its parent-death SIGTERM.
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
+                   '--robots', '2', '--processes', '1', '--iterations', '1000000', '--quiet']
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    children = []
+    try:
+        assert clock_reached(2.0)
+        children = _descendants(proc)
+        [world] = [c for c in children if 'nodes.world' in ' '.join(c.cmdline())]
+        world.send_signal(signal.SIGSTOP)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=30) == 130
+        assert not _gone(children, timeout=5)
+    finally:
+        reap(proc)
+        for child in children:   # a spawner that died at once left them behind
+            try:
+                child.kill()
+            except psutil.NoSuchProcess:
+                pass
+
+
 def test_ctrl_c_in_realtime_writes_the_summary_of_the_steps_so_far(tmp_path, ros_env):
     out = tmp_path / 'rt.json'
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'rendezvous.yaml'), '--with-world',
