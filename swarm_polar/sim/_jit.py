@@ -219,8 +219,8 @@ def first_with_grid(xy, radius, cell, alive, column, value, index, found):
 
 # The contact projection: contacts.project's own Python loops, compiled; each compiled
 # function sees the compiled versions of the helpers it calls (the same functions).
-def _compiled(function, **helpers):
-    return numba.njit(**JIT)(types.FunctionType(
+def _compiled(function, parallel=False, **helpers):
+    return numba.njit(parallel=parallel, **JIT)(types.FunctionType(
         function.__code__, {**function.__globals__, **helpers}, function.__name__))
 
 
@@ -228,16 +228,9 @@ _helpers = {name: numba.njit(**JIT)(getattr(contacts, name))
             for name in ('_walls', '_resolved', '_farthest', '_nearby', '_away', '_push')}
 _helpers['_sweep_near'] = _compiled(contacts._sweep_near, **_helpers)
 project = _compiled(contacts.project, _sweeps=_compiled(contacts._sweeps, **_helpers))
-
-
-@numba.njit(parallel=True, **JIT)
-def project_all(xy, steps, counts, pairs, sizes, movable, radius, side, tolerance, sweeps,
-                reach, status, failed):
-    """contacts.project_all with the swarms in parallel threads."""
-    for b in numba.prange(xy.shape[0]):
-        status[b], failed[b] = project(xy[b], steps[b, :counts[b]], 0, False,
-                                       pairs[b, :sizes[b]], movable[b], radius, side,
-                                       tolerance, sweeps, reach[b])
+project_all = _compiled(contacts.project_all, parallel=True, project=project,
+                        prange=numba.prange)
+largest_closing = numba.njit(**JIT)(contacts.largest_closing)
 
 
 @numba.njit(**JIT)

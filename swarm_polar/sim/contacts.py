@@ -67,13 +67,17 @@ def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np
     """
     `project` from the first sub-step for each of B swarms (xy (B, N, 2), steps (B, S, N, 2)
     of which swarm b's first counts[b], pairs as candidate_pairs gives them, reach (B,)),
-    into status[b], failed[b]. Compiled, the swarms run in parallel threads (kernels.project_all);
-    each swarm's arithmetic is its own, so the bits are those of one swarm alone.
+    into status[b], failed[b]. Compiled (kernels.project_all), `prange` is numba's and the
+    swarms run in parallel threads; each swarm's arithmetic is its own, so the bits are those
+    of one swarm alone.
     """
-    for b in range(xy.shape[0]):
+    for b in prange(xy.shape[0]):
         status[b], failed[b] = project(xy[b], steps[b, :counts[b]], 0, False,
                                        pairs[b, :sizes[b]], movable[b], radius, side,
                                        tolerance, sweeps, reach[b])
+
+
+prange = range   # the swarms of project_all one after the other (numba.prange when compiled)
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
@@ -226,11 +230,23 @@ def substeps(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
     :param pairs, sizes: the candidate pairs (candidate_pairs)
     :returns: (B,) int
     """
-    closing = np.take_along_axis(whole, pairs[..., :1], 1) - \
-        np.take_along_axis(whole, pairs[..., 1:], 1)                     # (B, K, 2)
-    largest = np.where(np.arange(pairs.shape[1]) < sizes[:, None],
-                       np.hypot(closing[..., 0], closing[..., 1]), 0.0).max(axis=1, initial=0.0)
-    return np.maximum(1, np.ceil(largest / radius)).astype(np.intp)
+    largest = np.zeros(len(whole))
+    (kernels.largest_closing if kernels.AVAILABLE else largest_closing)(
+        np.ascontiguousarray(whole), pairs, sizes, largest)
+    return np.maximum(1, np.ceil(np.sqrt(largest) / radius)).astype(np.intp)
+
+
+def largest_closing(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
+                    out: np.ndarray) -> None:
+    """out[b]: the largest squared relative displacement [m^2] of swarm b's first sizes[b]
+    candidate pairs (whole (B, N, 2) [m]). Plain loops, compiled by numba when installed."""
+    for b in range(whole.shape[0]):
+        big = 0.0
+        for k in range(sizes[b]):
+            i, j = pairs[b, k, 0], pairs[b, k, 1]
+            dx, dy = whole[b, i, 0] - whole[b, j, 0], whole[b, i, 1] - whole[b, j, 1]
+            big = max(big, dx * dx + dy * dy)
+        out[b] = big
 
 
 def free_motion(poses: np.ndarray, v: np.ndarray, omega: np.ndarray, t_s: float,

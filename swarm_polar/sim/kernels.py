@@ -82,6 +82,7 @@ def load() -> None:
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
     pairs, sizes = candidate_pairs(xy, np.ones(1))
+    largest_closing(np.zeros((1, 2, 2)), pairs, sizes, np.zeros(1))
     project_all(xy.copy(), np.zeros((1, 1, 2, 2)), np.ones(1, dtype=np.intp), pairs, sizes,
                 alive, 1.0, 10.0, 0.01, 1, np.ones(1), np.zeros(1, dtype=np.intp),
                 np.zeros(1, dtype=np.intp))
@@ -209,6 +210,12 @@ def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np
     _jit().project_all(xy, np.ascontiguousarray(steps), counts, np.ascontiguousarray(pairs),
                        sizes, movable, float(radius), float(side), float(tolerance),
                        int(sweeps), np.ascontiguousarray(reach, dtype=float), status, failed)
+
+
+def largest_closing(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
+                    out: np.ndarray) -> None:
+    """contacts.largest_closing, compiled (the same loops, the same bits)."""
+    _jit().largest_closing(whole, np.ascontiguousarray(pairs), sizes, out)
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
