@@ -14,6 +14,7 @@ The report's calibration study: which unreported parameters reproduce the paper.
 """
 
 import math
+import warnings
 
 import numpy as np
 
@@ -42,7 +43,12 @@ def calibration(plan, progress) -> dict:
     trials = outputs.complete(found)
     top = outputs.best(trials)
     best = {k: float(v) for k, v in top.user_attrs['parameters'].items()}
-    importance = optuna.importance.get_param_importances(found, target=outputs.total)
+    with warnings.catch_warnings():
+        # The default evaluator says it ranks parameters for *low* target values, in a
+        # UserWarning on the user's terminal: the target here is a loss, low is what we want.
+        warnings.filterwarnings('ignore', message='PedAnovaImportanceEvaluator computes',
+                                category=UserWarning)
+        importance = optuna.importance.get_param_importances(found, target=outputs.total)
     tables = {'calibration_trials': outputs.trial_rows(trials, spec),
               'calibration_targets': outputs.loss_rows(top, spec),
               'calibration_importance': [{'parameter': k, 'importance': v}

@@ -40,6 +40,7 @@ def paper(tmp_path_factory):
                        timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert 'figures and report' in r.stderr          # progress output
+    assert 'Warning' not in r.stderr, r.stderr[-3000:]   # no library's warning for the user
     return out, (out / 'REPORT.md').read_text()
 
 
