@@ -205,7 +205,7 @@ def _add_paper(verbs):
     pap.add_argument('--seeds', type=positive_int, default=20, metavar='S',
                      help='seeds per configuration (default 20)')
     pap.add_argument('--quick', action='store_true',
-                     help='reduced sizes, seeds and iterations (under a minute)')
+                     help='reduced sizes, seeds and iterations (about a minute)')
     pap.add_argument('--ros', action='store_true',
                      help='also run the N = 10 subset as a recorded ROS 2 swarm')
     pap.add_argument('--force', action='store_true', help='write into a non-empty DIR')
