@@ -60,6 +60,9 @@ def candidate_pairs(xy: np.ndarray, radius: float,
     return pairs, sizes
 
 
+prange = range   # the swarms of project_all one after the other (numba.prange when compiled)
+
+
 def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np.ndarray,
                 sizes: np.ndarray, movable: np.ndarray, radius: float, side: float,
                 tolerance: float, sweeps: int, reach: np.ndarray, status: np.ndarray,
@@ -75,9 +78,6 @@ def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np
         status[b], failed[b] = project(xy[b], steps[b, :counts[b]], 0, False,
                                        pairs[b, :sizes[b]], movable[b], radius, side,
                                        tolerance, sweeps, reach[b])
-
-
-prange = range   # the swarms of project_all one after the other (numba.prange when compiled)
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
