@@ -232,7 +232,7 @@ def substeps(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
     """
     largest = np.zeros(len(whole))
     (kernels.largest_closing if kernels.AVAILABLE else largest_closing)(
-        np.ascontiguousarray(whole), pairs, sizes, largest)
+        whole, pairs, sizes, largest)
     return np.maximum(1, np.ceil(np.sqrt(largest) / radius)).astype(np.intp)
 
 

@@ -215,7 +215,8 @@ def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np
 def largest_closing(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
                     out: np.ndarray) -> None:
     """contacts.largest_closing, compiled (the same loops, the same bits)."""
-    _jit().largest_closing(whole, np.ascontiguousarray(pairs), sizes, out)
+    _jit().largest_closing(np.ascontiguousarray(whole), np.ascontiguousarray(pairs), sizes,
+                           out)
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
