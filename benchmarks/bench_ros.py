@@ -5,10 +5,11 @@ ROS 2 swarm: wall time and lockstep steps/s, start-up, CPU and memory per proces
 period accuracy, recording overhead, replay speed.
 
 Run: .venv/bin/python benchmarks/bench_ros.py [--iterations 2000] [--big-iterations 2000]
-         [--cases table,recording,live,realtime,replay]
+         [--cases table,recording,live,realtime,replay,bound,startup]
 Each case runs scripts/spawn_swarm.py in its own ROS domain; figures are printed as measured.
 `recording` and `live` run the same N = 100 swarm without and with --record (--view FILE.rrd)
-back to back, so their ratio holds when the machine's speed drifts.
+back to back, so their ratio holds when the machine's speed drifts. `startup` times 100
+robots in 100 processes, 50 steps, from the command to the first step and to the exit.
 """
 
 import argparse
@@ -49,6 +50,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     parent = psutil.Process(proc.pid)
     peak_rss, cpu, roles = {}, {}, {}
     marks = {}   # 'started' / 'finished': the roles' thread CPU when the spawner said so
+    first_step = None   # s from the command to "all robots connected"
     while proc.poll() is None:
         try:
             for child in parent.children(recursive=True):
@@ -64,6 +66,8 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
                            ('finished', 'spawn_swarm: run finished')):
             if mark not in marks and any(text in line for line in list(lines)):
                 marks[mark] = _by_role(roles)
+                if mark == 'started':
+                    first_step = time.monotonic() - start
         time.sleep(0.2)
     wall = time.monotonic() - start
     steal = steal_percent(ticks, cpu_ticks())
@@ -80,7 +84,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     run_wall = doc['wall_seconds'] if doc else float('nan')
     return {'n': n, 'processes': processes, 'iterations': iterations, 'ok': proc.returncode == 0,
             'wall_total': wall, 'run_seconds': run_wall, 'steps_per_s': iterations / run_wall,
-            'discovery': discovery, 'procs': len(peak_rss),
+            'discovery': discovery, 'procs': len(peak_rss), 'to_first_step': first_step,
             'rss_mb_per_proc': (sum(peak_rss.values()) / max(len(peak_rss), 1)) / 2 ** 20,
             'cpu_s_per_proc': sum(cpu.values()) / max(len(cpu), 1),
             'cpu_ms_per_step': 1e3 * sum(cpu.values()) / iterations, 'steal': steal,
@@ -140,7 +144,7 @@ def _by_role(roles):
     return out
 
 
-CASES = ('table', 'recording', 'live', 'realtime', 'replay', 'bound')
+CASES = ('table', 'recording', 'live', 'realtime', 'replay', 'bound', 'startup')
 
 
 def main():
@@ -173,7 +177,20 @@ def main():
         replay_speed()
     if 'bound' in chosen:
         bound(args.bound_out)
+    if 'startup' in chosen:
+        startup()
     return 0
+
+
+def startup(repeat=3):
+    """100 robots in 100 processes, 50 lockstep steps: command to first step, and to exit."""
+    for _ in range(repeat):
+        r = run(100, 100, 50)
+        failed = len(r['doc']['runs'][0]['failed']) if r['doc'] else 'n/a'
+        print(f"100 processes: first step after {r['to_first_step'] or float('nan'):.1f} s, "
+              f"exit after {r['wall_total']:.1f} s (the run {r['run_seconds']:.1f} s), "
+              f"failed robots {failed}, RSS {r['rss_mb_per_proc']:.0f} MB a process, "
+              f"steal {r['steal']:.1f}%", flush=True)
 
 
 def table(args):

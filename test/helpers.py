@@ -48,12 +48,25 @@ def kill_robots(spawner, indices, start_timeout=30.0):
         assert probe.wait_for(start_timeout), 'the run did not start'
         children = psutil.Process(spawner.pid).children(recursive=True)
         victim = [c for c in children if f'--indices {indices}' in ' '.join(c.cmdline())]
+        victim = victim or _forked(children, indices)
         assert len(victim) == 1
         victim[0].send_signal(signal.SIGKILL)
         _, err = spawner.communicate(timeout=180)
     finally:
         probe.close()
     return children, err
+
+
+def _forked(children, indices):
+    """The process of robot group `indices` among a fork server's children (they share its
+    command line; it forks them in the order of its --groups, so in increasing pids)."""
+    for server in children:
+        cmdline = server.cmdline()
+        if 'swarm_polar.nodes.robot_forks' in cmdline:
+            groups = cmdline[cmdline.index('--groups') + 1].split(';')
+            forked = sorted(server.children(), key=lambda c: c.pid)
+            return [c for g, c in zip(groups, forked, strict=True) if g == indices]
+    return []
 
 
 def spawn(env, *args, timeout=180, json_path=None):

@@ -172,6 +172,8 @@ class Monitor:
         while rclpy.ok():
             self.executor.spin_until_future_complete(never, timeout_sec=0.1)
             now = time.monotonic()
+            if swarm.waiting and (world is None or self.node.count_publishers(graph.CLOCK)):
+                swarm.release()   # forked robot groups: once the world is up
             for label, code in swarm.crashed():
                 if label not in reported:
                     reported.add(label)

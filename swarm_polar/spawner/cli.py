@@ -164,7 +164,7 @@ def run(args):
         signal.signal(sig, on_interrupt)
     run_plan = plan(args)
     tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
-    env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),
+    env, robot_env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),
                                 domain_id=args.domain_id, with_world=args.with_world,
                                 robots=run_plan.params.robots)
     params_path = os.path.join(tmp.name, 'params.yaml')
@@ -180,8 +180,9 @@ def run(args):
     os.environ.update(own)
     from swarm_polar.nodes.monitor import Monitor
 
-    swarm = Swarm(env, params_path, run_plan.groups, args.with_world,
-                  lean=run_plan.lean, metrics=run_plan.metrics)
+    forked = len(run_plan.groups) > dds.MANY_PROCESSES   # 100 Python start-ups: fork them
+    swarm = Swarm(env, params_path, run_plan.groups, args.with_world, lean=run_plan.lean,
+                  metrics=run_plan.metrics, robot_env=robot_env if forked else None)
     monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view,
                       poses=args.with_world)
     if monitor.view is not None and monitor.view.url is not None:

@@ -25,7 +25,16 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
   monitor) otherwise met it only at its next periodic announcement, ~3 s later;
 - a 50 ms heartbeat for the writers of the swarm topics: their readers acknowledge a sample
   only when asked, and the world, which leaves once its observers acknowledged every step,
-  otherwise waited for the default 3 s heartbeat after each run.
+  otherwise waited for the default 3 s heartbeat after each run;
+- beyond MANY_PROCESSES processes, robot processes that do not announce themselves to one
+  another: to the first INFRASTRUCTURE participant ports (the monitor, the world and the
+  metrics node; processes.py forks the robots once the world is up, so they come first) and to
+  those after every robot process's (tools started later, such as the ros2 CLI), not to
+  the robots' own. A participant discovers every one that announces itself to it, so the
+  world, the monitor and any tool still meet every robot, but the robots no longer discover
+  one another: with every process announcing to all 120 ports, 100 robot processes discovered
+  100 x 100 participants and their endpoints on 2 cores, and robots met the world a minute or
+  more after the start, some never (docs/PERFORMANCE.md).
 """
 
 import os
@@ -37,6 +46,8 @@ from swarm_polar import guard
 from swarm_polar.core.errors import SwarmPolarError
 
 MANY_PROCESSES = 16
+PEERS = 120            # participant ports announced to on 127.0.0.1
+INFRASTRUCTURE = 4     # participants before the robots': monitor, world, metrics (+ 1 spare)
 SOCKET_BUFFER = 4 * 2 ** 20   # bytes
 SHM_SEGMENT = 32 * 2 ** 20
 SHM_PORT_QUEUE = 8192
@@ -54,7 +65,7 @@ _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
         <transport_id>swarm_polar_udp</transport_id>
         <type>UDPv4</type>
         <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
-        <maxInitialPeersRange>120</maxInitialPeersRange>
+        <maxInitialPeersRange>{peers}</maxInitialPeersRange>
         <sendBufferSize>{buffer}</sendBufferSize>
         <receiveBufferSize>{buffer}</receiveBufferSize>
       </transport_descriptor>
@@ -62,8 +73,7 @@ _PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
     <participant profile_name="swarm_polar_localhost" is_default_profile="true">
       <rtps>
         <builtin>{discovery}
-          <initialPeersList>
-            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          <initialPeersList>{locators}
           </initialPeersList>
         </builtin>
         <userTransports>{shm_transport}
@@ -83,6 +93,7 @@ _SHM_DESCRIPTOR = """
         <segment_size>{segment}</segment_size>
         <port_queue_capacity>{port_queue}</port_queue_capacity>
       </transport_descriptor>"""
+_PEER = '\n            <locator><udpv4><address>127.0.0.1</address>{port}</udpv4></locator>'
 _DISCOVERY = """
           <discovery_config>
             <initialAnnouncements>
@@ -92,14 +103,35 @@ _DISCOVERY = """
           </discovery_config>"""
 
 
-def localhost_profile(shared_memory, announce, robots=0):
+def participant_port(domain: int, participant: int) -> int:
+    """A participant's metatraffic unicast port (DDSI-RTPS 9.6.1.1: PB 7400, DG 250, PG 2,
+    d1 10), the port its announcements are sent to."""
+    return 7400 + 250 * domain + 10 + 2 * participant
+
+
+def robot_peers(domain: int, processes: int) -> list[int]:
     """
-    The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, shared
-    memory if asked, the longer initial announcements if asked, the swarm writers' heartbeat,
-    and the foreign-traffic guard's entries for the run's robots (swarm_polar/guard.py).
+    The ports robot processes announce themselves to: every participant's but the robot
+    processes' own. Participants take the lowest free id, and at least the monitor and the
+    world come before the robots, so the robots hold ids in 2 .. processes + INFRASTRUCTURE - 1:
+    leave out 4 .. processes + 1 (the few robots among the others' ports discover everyone).
+    """
+    ids = [*range(INFRASTRUCTURE), *range(processes + 2, PEERS)]
+    return [participant_port(domain, k) for k in ids]
+
+
+def localhost_profile(shared_memory, announce, robots=0, ports=None):
+    """
+    The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, announcing
+    to the first PEERS participant ports or to the given `ports`, shared memory if asked, the
+    longer initial announcements if asked, the swarm writers' heartbeat, and the
+    foreign-traffic guard's entries for the run's robots (swarm_polar/guard.py).
     """
     count, period = ANNOUNCEMENTS
+    locators = (''.join(_PEER.format(port=f'<port>{p}</port>') for p in ports)
+                if ports is not None else _PEER.format(port=''))
     return _PROFILE.format(
+        peers=PEERS, locators=locators,
         guard=guard.entries(robots, heartbeat=None) if robots else '',
         buffer=SOCKET_BUFFER,
         shm_descriptor=_SHM_DESCRIPTOR.format(segment=SHM_SEGMENT, port_queue=SHM_PORT_QUEUE)
@@ -110,7 +142,7 @@ def localhost_profile(shared_memory, announce, robots=0):
         writers=guard.swarm_writers(guard.HEARTBEAT))
 
 
-def use_localhost_profile(env, path, shared_memory, announce, robots=0):
+def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=None):
     """
     Give env's participants localhost_profile() (written to path), if its discovery range is
     LOCALHOST, the user chose no transports of their own and no discovery beyond the host
@@ -121,7 +153,7 @@ def use_localhost_profile(env, path, shared_memory, announce, robots=0):
             or any(env.get(k) for k in OFF_HOST):
         return False
     with open(path, 'w') as stream:
-        stream.write(localhost_profile(shared_memory, announce, robots))
+        stream.write(localhost_profile(shared_memory, announce, robots, ports))
     env[PROFILES_ENV] = path
     env[RANGE_ENV] = 'SYSTEM_DEFAULT'
     return True
@@ -137,7 +169,7 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
     :param domain_id: --domain-id, or None: $ROS_DOMAIN_ID, else a run-specific one if the
         spawner starts the world
     :param robots: the run's N (the guard's entries in the children's profile)
-    :returns: (children's env, the spawner's own variables to set)
+    :returns: (children's env, the robot processes' env, the spawner's own variables to set)
     """
     env = dict(base)
     if domain_id is not None:
@@ -150,15 +182,21 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
     own = {k: env[k] for k in ('ROS_DOMAIN_ID', RANGE_ENV, *TRANSPORT_SETTINGS, *OFF_HOST)
            if k in env}
     few = processes <= MANY_PROCESSES
+    robot_env = dict(env)
     use_localhost_profile(env, os.path.join(tmp, 'fastdds_children.xml'),
                           shared_memory=few, announce=few, robots=robots)
+    ports = robot_peers(int(env.get('ROS_DOMAIN_ID') or 0), processes)
+    if few or not use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robots.xml'),
+                                        shared_memory=False, announce=False, robots=robots,
+                                        ports=ports):
+        robot_env = env
     # The monitor's own participant: UDP only, so that it leaves no shared-memory files
     # behind when the spawner exits without a DDS teardown (see processes.leave()).
     if not use_localhost_profile(own, os.path.join(tmp, 'fastdds_monitor.xml'),
                                  shared_memory=False, announce=True) \
             and not TRANSPORT_SETTINGS & set(own):
         own['FASTDDS_BUILTIN_TRANSPORTS'] = 'UDPv4'   # SUBNET etc.: rmw keeps the builtins
-    return env, own
+    return env, robot_env, own
 
 
 def discovery_server_command(address: str = '0.0.0.0', port: int = 11811,

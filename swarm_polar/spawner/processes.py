@@ -5,13 +5,16 @@ The processes of a run: start the world, the metrics node and the robot groups, 
 crashes, stop them all (SIGINT, then SIGTERM, then SIGKILL, STOP_GRACE s apart).
 
 Children run in their own sessions with a parent-death signal (nodes/runtime.py), so Ctrl-C
-reaches only the spawner, and the spawner's death stops them all.
+reaches only the spawner, and the spawner's death stops them all. Beyond MANY_PROCESSES robot
+groups they are forked by one fork server (nodes/robot_forks.py) once the world is up
+(`release`), each watched through a `Forked` handle as the others are through their Popen.
 """
 
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
@@ -46,18 +49,83 @@ def indices_text(group):
     return ','.join(str(i) for i in group)
 
 
+class Forked:
+    """A robot group forked by the fork server: the part of a Popen that Swarm uses."""
+
+    def __init__(self):
+        self.pid = None
+        self.returncode = None
+        self.args = []
+
+    def poll(self):
+        """The exit status, or None while it runs (or was not forked yet)."""
+        return self.returncode
+
+    def send_signal(self, sig):
+        """Signal the group's process if it runs."""
+        if self.pid is not None and self.returncode is None:
+            try:
+                os.kill(self.pid, sig)
+            except ProcessLookupError:
+                pass
+
+
+class ForkServer:
+    """The fork server's process and a handle for each of its groups."""
+
+    def __init__(self, env, groups, lean, ros):
+        self.groups = {indices_text(g): Forked() for g in groups}
+        cmd = [sys.executable, '-m', 'swarm_polar.nodes.robot_forks',
+               '--groups', ';'.join(self.groups), *(['--lean'] if lean else []), *ros]
+        self.proc = subprocess.Popen(cmd, env=env, start_new_session=True, text=True,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        threading.Thread(target=self._follow, daemon=True).start()
+
+    def release(self):
+        """Fork the groups now."""
+        try:
+            self.proc.stdin.write('go\n')
+            self.proc.stdin.close()
+        except (BrokenPipeError, ValueError):   # it died already: crashed() says so
+            pass
+
+    def _follow(self):
+        """Keep the handles up to date from the server's report lines."""
+        for line in self.proc.stdout:
+            kind, *fields = line.split()
+            if kind == 'started':
+                self.groups[fields[1]].pid = int(fields[0])
+            elif kind == 'exited':
+                self.groups[fields[0]].returncode = int(fields[1])
+        status = self.proc.wait()   # a group it could not report on went with it
+        for handle in self.groups.values():
+            if handle.returncode is None:
+                handle.returncode = status if status not in FINE else -signal.SIGTERM
+
+
 class Swarm:
     """The child processes of one run."""
 
-    def __init__(self, env, params_path, groups, with_world, lean, metrics=None):
+    def __init__(self, env, params_path, groups, with_world, lean, metrics=None,
+                 robot_env=None):
+        """
+        :param robot_env: the robot groups' environment if they are to be forked by a fork
+            server (beyond MANY_PROCESSES groups), else None: one process started per group
+        """
         self.env = env
-        self.children = []   # (label, Popen)
+        self.children = []   # (label, Popen or Forked)
+        self.forks = None
         ros = ['--ros-args', '--params-file', params_path]
         recording = metrics is not None and '--output' in metrics
         if recording:   # up before the world, which waits for it
             self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *metrics, *ros])
         if with_world:
             self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
+        if robot_env is not None and groups:
+            self.forks = ForkServer(robot_env, groups, lean, ros)
+            self.children.append(('robot fork server', self.forks.proc))
+            self.children += [(f'robots {text}', h) for text, h in self.forks.groups.items()]
+            groups = []
         for group in groups:
             cmd = ['-m', 'swarm_polar.nodes.robot_group',
                    '--indices', indices_text(group), *(['--lean'] if lean else []), *ros]
@@ -69,6 +137,16 @@ class Swarm:
         """Start one child in its own session (Ctrl-C reaches only the spawner)."""
         proc = subprocess.Popen([sys.executable, *args], env=self.env, start_new_session=True)
         self.children.append((label, proc))
+
+    @property
+    def waiting(self):
+        """Whether robot groups wait for `release` (the fork server's)."""
+        return self.forks is not None and not self.forks.proc.stdin.closed
+
+    def release(self):
+        """Start the robot groups that wait (once the world is up)."""
+        if self.waiting:
+            self.forks.release()
 
     def child(self, label):
         """The child process with this label, or None."""
@@ -85,6 +163,8 @@ class Swarm:
 
     def stop(self):
         """SIGINT every child, then SIGTERM, then SIGKILL; wait for all of them."""
+        if self.waiting:   # a fork server that forked nothing leaves at once
+            self.forks.proc.stdin.close()
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             alive = [p for _, p in self.children if p.poll() is None]
             if not alive:

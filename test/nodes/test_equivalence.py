@@ -45,11 +45,12 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
         assert np.linalg.norm(final - [41.0, 37.0], axis=1).max() <= 5.0   # the zone
 
 
-def test_one_process_per_robot_beyond_the_many_processes_threshold(tmp_path, ros_env):
-    # More processes than spawner.MANY_PROCESSES: the spawner's Fast DDS profile (localhost
-    # discovery over UDP only, announcements to 120 participant ports) must let every robot
-    # meet the world.
-    n = 2 * MANY_PROCESSES
+def test_a_hundred_robot_processes_equal_the_batch_engine(tmp_path, ros_env):
+    # Beyond spawner.MANY_PROCESSES processes the robot groups are forked by the fork server
+    # once the world is up, and announce themselves to every participant but one another
+    # (localhost discovery over UDP only): every robot must meet the world, none may fail.
+    n = 100
+    assert n > MANY_PROCESSES
     _both(tmp_path, ros_env, 'aggregation.yaml', n, n, '--iterations', '100')
 
 

@@ -17,6 +17,7 @@ from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, s
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
+from swarm_polar.spawner.dds import MANY_PROCESSES
 
 SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 
@@ -55,6 +56,29 @@ def test_kill_minus_9_of_one_robot_process(tmp_path, ros_env, behaviour):
     else:
         assert metrics.total_distance(final) > 0.5 * metrics.total_distance(initial)
         assert metrics.cluster_sizes(final, params.t_close)[0] >= 3
+
+
+def test_kill_minus_9_of_a_forked_robot_process(tmp_path, ros_env):
+    # Beyond MANY_PROCESSES robot processes the fork server forks them: a forked one killed
+    # is reported by its group as a started one is, its robot fails, every process exits.
+    out = tmp_path / 'run.json'
+    n = MANY_PROCESSES + 4
+    cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
+                   '--robots', str(n), '--processes', str(n), '--set', 'deadline=2.0',
+                   '--iterations', '600', '--quiet', '--json', str(out)]
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        children, err = kill_robots(proc, '5-5', start_timeout=90.0)
+    finally:
+        reap(proc)
+    assert proc.returncode == 1, err[-2000:]
+    assert 'process "robots 5-5"' in err
+    assert not _gone(children)
+    run = json.loads(out.read_text())['runs'][0]
+    assert run['failed'] == [5]
+    assert run['crashed_processes'] == ['robots 5-5']
+    assert run['steps'] == 600
 
 
 def test_a_run_whose_robots_all_died_ends_soon(ros_env):
