@@ -42,8 +42,14 @@ HEARTBEAT = 50_000_000        # ns: the swarm writers' heartbeat on one host (th
 # with 50 ms and at 17 with 10 ms (100 robots; 63 without loss, bench_hosts.py).
 OFF_HOST_HEARTBEAT = 10_000_000
 SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
+# A repair waits for the heartbeat, then Fast DDS's reader waits 5 ms before its NACK and the
+# writer 5 ms before resending: both waits are 0 where a heartbeat is set (5% loss across
+# three hosts: 19 and 19 steps/s against 15 and 16, pairs in one run each; the lossless rate
+# unchanged, 55-58% against 51-54% of one host).
+_NOW = '<sec>0</sec><nanosec>0</nanosec>'
 _TIMES = ('<times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod>'
-          '</times>')
+          f'<nackResponseDelay>{_NOW}</nackResponseDelay></times>')
+_READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay></times>'
 _ENTRY = ('    <{kind} profile_name="/{robot}/{topic}"><qos><ownership><kind>EXCLUSIVE</kind>'
           '</ownership></qos>{times}</{kind}>')
 _WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
@@ -60,13 +66,15 @@ def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
     """
     The XML profiles of every robot topic's writers and readers: EXCLUSIVE ownership, and
     the writers' heartbeat period [ns]: a sample lost on a lossy link is then repaired within
-    about that, not the default 3 s, which stalled a lockstep step at every loss. (The
-    spawner's localhost profile gives None: nothing is lost on one host.)
+    about that, not the default 3 s, which stalled a lockstep step at every loss, with no
+    wait before the reader's NACK and the writer's resend. (The spawner's localhost profile
+    gives None: nothing is lost on one host.)
     """
-    times = _TIMES.format(period=heartbeat) if heartbeat else ''
+    times = {'data_writer': _TIMES.format(period=heartbeat),
+             'data_reader': _READER_TIMES} if heartbeat else {}
     return '\n'.join([f'    {MARKER}'] + [
         _ENTRY.format(kind=kind, robot=graph.robot_name(i), topic=topic,
-                      times=times if kind == 'data_writer' else '')
+                      times=times.get(kind, ''))
         for i in range(robots) for topic in ROBOT_TOPICS
         for kind in ('data_writer', 'data_reader')])
 
