@@ -32,6 +32,12 @@ RECORDER_WAIT = 30.0   # s the spawner waits for the metrics node to finish its 
 # robot costs ~1.6 MB and 14 endpoints, a lean one ~0.6 MB and 3-4 (300 robots in 3 processes:
 # 580 vs 290 MB a process, discovery 8.4 vs 2.5 s; docs/PERFORMANCE.md).
 FULL_NODES_MAX = 300
+# Beyond dds.MANY_PROCESSES robot processes of at most this many robots each, the robot groups
+# are forked once the world is up (processes.ForkServer): 100 processes of 1 robot started in
+# ~20 s instead of ~3 min, 20 of 5 and 20 of 15 connected within 6.5 and 34 s. 20 groups of
+# 50 forked at once met the world too slowly (~40% failed at start_timeout), started one by
+# one as before they all connect (33 s): docs/PERFORMANCE.md.
+FORK_GROUP_MAX = 16
 
 
 def view_target(text):
@@ -180,7 +186,8 @@ def run(args):
     os.environ.update(own)
     from swarm_polar.nodes.monitor import Monitor
 
-    forked = len(run_plan.groups) > dds.MANY_PROCESSES   # 100 Python start-ups: fork them
+    forked = (len(run_plan.groups) > dds.MANY_PROCESSES
+              and max(len(g) for g in run_plan.groups) <= FORK_GROUP_MAX)
     swarm = Swarm(env, params_path, run_plan.groups, args.with_world, lean=run_plan.lean,
                   metrics=run_plan.metrics, robot_env=robot_env if forked else None)
     monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view,

@@ -26,15 +26,16 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
 - a 50 ms heartbeat for the writers of the swarm topics: their readers acknowledge a sample
   only when asked, and the world, which leaves once its observers acknowledged every step,
   otherwise waited for the default 3 s heartbeat after each run;
-- beyond MANY_PROCESSES processes, robot processes that do not announce themselves to one
-  another: to the first INFRASTRUCTURE participant ports (the monitor, the world and the
-  metrics node; processes.py forks the robots once the world is up, so they come first) and to
-  those after every robot process's (tools started later, such as the ros2 CLI), not to
-  the robots' own. A participant discovers every one that announces itself to it, so the
-  world, the monitor and any tool still meet every robot, but the robots no longer discover
-  one another: with every process announcing to all 120 ports, 100 robot processes discovered
-  100 x 100 participants and their endpoints on 2 cores, and robots met the world a minute or
-  more after the start, some never (docs/PERFORMANCE.md).
+- for robot processes forked by the fork server (spawner/cli.py: beyond MANY_PROCESSES
+  processes of at most FORK_GROUP_MAX robots), a profile with which they do not announce
+  themselves to one another: only to the first INFRASTRUCTURE participant ports (the monitor,
+  the world and the metrics node; the robots are forked once the world is up, so these come
+  first) and to those after every robot process's (tools started later, such as the ros2
+  CLI). A participant discovers every one that announces itself to it, so the world, the
+  monitor and any tool still meet every robot, but the robots no longer discover one another:
+  with every process announcing to all 120 ports, 100 robot processes discovered 100 x 100
+  participants and their endpoints on 2 cores, and robots met the world a minute or more
+  after the start, some never (docs/PERFORMANCE.md).
 """
 
 import os
