@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """
 The robot groups of a many-process run, forked from one parent after the imports (what the
-spawner starts beyond spawner.dds.MANY_PROCESSES processes):
+spawner starts for many small groups: spawner.processes.forked):
 
     python -m swarm_polar.nodes.robot_forks --groups '0-9;10-19' [--lean] --ros-args ...
 

@@ -25,19 +25,13 @@ from swarm_polar.core.errors import SwarmPolarError
 from swarm_polar.core.params import RobotParams, WorldParams
 from swarm_polar.run_options import add_run_options, params_from_args, positive_int
 from swarm_polar.spawner import dds
-from swarm_polar.spawner.processes import default_processes, leave, split, Swarm
+from swarm_polar.spawner.processes import default_processes, forked, leave, split, Swarm
 
 RECORDER_WAIT = 30.0   # s the spawner waits for the metrics node to finish its file
 # Robots on a host up to which each robot node has parameter services and rosout. A full
 # robot costs ~1.6 MB and 14 endpoints, a lean one ~0.6 MB and 3-4 (300 robots in 3 processes:
 # 580 vs 290 MB a process, discovery 8.4 vs 2.5 s; docs/PERFORMANCE.md).
 FULL_NODES_MAX = 300
-# Beyond dds.MANY_PROCESSES robot processes of at most this many robots each, the robot groups
-# are forked once the world is up (processes.ForkServer): 100 processes of 1 robot started in
-# ~20 s instead of ~3 min, 20 of 5 and 20 of 15 connected within 6.5 and 34 s. 20 groups of
-# 50 forked at once met the world too slowly (~40% failed at start_timeout), started one by
-# one as before they all connect (33 s): docs/PERFORMANCE.md.
-FORK_GROUP_MAX = 16
 
 
 def view_target(text):
@@ -170,9 +164,11 @@ def run(args):
         signal.signal(sig, on_interrupt)
     run_plan = plan(args)
     tmp = tempfile.TemporaryDirectory(prefix='swarm_polar_')
+    fork = forked(run_plan.groups)
     env, robot_env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),
-                                domain_id=args.domain_id, with_world=args.with_world,
-                                robots=run_plan.params.robots)
+                                           domain_id=args.domain_id,
+                                           with_world=args.with_world,
+                                           robots=run_plan.params.robots, forked=fork)
     params_path = os.path.join(tmp.name, 'params.yaml')
     from swarm_polar.nodes.params import overrides_yaml
     with open(params_path, 'w') as stream:
@@ -186,10 +182,8 @@ def run(args):
     os.environ.update(own)
     from swarm_polar.nodes.monitor import Monitor
 
-    forked = (len(run_plan.groups) > dds.MANY_PROCESSES
-              and max(len(g) for g in run_plan.groups) <= FORK_GROUP_MAX)
     swarm = Swarm(env, params_path, run_plan.groups, args.with_world, lean=run_plan.lean,
-                  metrics=run_plan.metrics, robot_env=robot_env if forked else None)
+                  metrics=run_plan.metrics, robot_env=robot_env if fork else None)
     monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view,
                       poses=args.with_world)
     if monitor.view is not None and monitor.view.url is not None:

@@ -26,7 +26,7 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
 - a 50 ms heartbeat for the writers of the swarm topics: their readers acknowledge a sample
   only when asked, and the world, which leaves once its observers acknowledged every step,
   otherwise waited for the default 3 s heartbeat after each run;
-- for robot processes forked by the fork server (spawner/cli.py: beyond MANY_PROCESSES
+- for robot processes forked by the fork server (processes.forked: beyond MANY_PROCESSES
   processes of at most FORK_GROUP_MAX robots), a profile with which they do not announce
   themselves to one another: only to the first INFRASTRUCTURE participant ports (the monitor,
   the world and the metrics node; the robots are forked once the world is up, so these come
@@ -160,7 +160,8 @@ def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=No
     return True
 
 
-def environments(base, tmp, processes, domain_id=None, with_world=False, robots=0):
+def environments(base, tmp, processes, domain_id=None, with_world=False, robots=0,
+                 forked=False):
     """
     The environment of the children and the spawner's own (its monitor).
 
@@ -170,6 +171,8 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
     :param domain_id: --domain-id, or None: $ROS_DOMAIN_ID, else a run-specific one if the
         spawner starts the world
     :param robots: the run's N (the guard's entries in the children's profile)
+    :param forked: the robot groups are forked (processes.forked): they get a profile of
+        their own, announcing themselves to all but one another
     :returns: (children's env, the robot processes' env, the spawner's own variables to set)
     """
     env = dict(base)
@@ -187,9 +190,9 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
     use_localhost_profile(env, os.path.join(tmp, 'fastdds_children.xml'),
                           shared_memory=few, announce=few, robots=robots)
     ports = robot_peers(int(env.get('ROS_DOMAIN_ID') or 0), processes)
-    if few or not use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robots.xml'),
-                                        shared_memory=False, announce=False, robots=robots,
-                                        ports=ports):
+    if not (forked and use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robots.xml'),
+                                             shared_memory=False, announce=False,
+                                             robots=robots, ports=ports)):
         robot_env = env
     # The monitor's own participant: UDP only, so that it leaves no shared-memory files
     # behind when the spawner exits without a DDS teardown (see processes.leave()).

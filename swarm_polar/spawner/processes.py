@@ -5,8 +5,8 @@ The processes of a run: start the world, the metrics node and the robot groups, 
 crashes, stop them all (SIGINT, then SIGTERM, then SIGKILL, STOP_GRACE s apart).
 
 Children run in their own sessions with a parent-death signal (nodes/runtime.py), so Ctrl-C
-reaches only the spawner, and the spawner's death stops them all. Beyond MANY_PROCESSES robot
-groups they are forked by one fork server (nodes/robot_forks.py) once the world is up
+reaches only the spawner, and the spawner's death stops them all. Many small robot groups
+(`forked`) are forked by one fork server (nodes/robot_forks.py) once the world is up
 (`release`), each watched through a `Forked` handle as the others are through their Popen.
 """
 
@@ -17,13 +17,26 @@ import sys
 import threading
 import time
 
+from swarm_polar.spawner.dds import MANY_PROCESSES
+
 STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
 FINE = (0, 130, -signal.SIGINT, -signal.SIGTERM)   # exit statuses that are not a crash
+# Beyond MANY_PROCESSES robot groups of at most this many robots each, the groups are forked
+# once the world is up: 100 processes of 1 robot started in ~20 s instead of ~3 min, 20 of 5
+# and 20 of 15 connected within 6.5 and 34 s. 20 groups of 50 forked at once met the world
+# too slowly (~40% failed at start_timeout); started one by one they all connect (33 s):
+# docs/PERFORMANCE.md.
+FORK_GROUP_MAX = 16
 
 
 def default_processes(robots):
     """A few processes: one per core, and no more than the robots."""
     return max(1, min(robots, os.cpu_count() or 1))
+
+
+def forked(groups):
+    """Whether the robot groups (lists of indices) are forked by a fork server."""
+    return len(groups) > MANY_PROCESSES and max(map(len, groups)) <= FORK_GROUP_MAX
 
 
 def split(robots, processes):
@@ -55,7 +68,6 @@ class Forked:
     def __init__(self):
         self.pid = None
         self.returncode = None
-        self.args = []
 
     def poll(self):
         """The exit status, or None while it runs (or was not forked yet)."""
@@ -110,7 +122,7 @@ class Swarm:
                  robot_env=None):
         """
         :param robot_env: the robot groups' environment if they are to be forked by a fork
-            server (beyond MANY_PROCESSES groups), else None: one process started per group
+            server (`forked`), else None: one process started per group
         """
         self.env = env
         self.children = []   # (label, Popen or Forked)
