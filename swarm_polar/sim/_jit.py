@@ -243,9 +243,15 @@ def _block(xi, yi, nx, ny, x0, y0, size):
 
 @numba.njit(**JIT)
 def _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, out):
-    """The robots robot i senses (unordered) into out, over its 3 x 3 cells; their count."""
+    """
+    The robots robot i senses (unordered) into out, over its 3 x 3 cells; their count. A
+    squared range CLEAR inside or outside the squared radius decides without the square root
+    (the exact test, sqrt(d2) <= radius, for the rest).
+    """
     xi = x[i]
     yi = y[i]
+    inside2 = radius * radius * (1.0 - CLEAR)
+    outside2 = radius * radius * (1.0 + CLEAR)
     a0, a1, c0, c1 = _block(xi, yi, nx, ny, x0, y0, size)
     k = 0
     for a in range(a0, a1):
@@ -255,7 +261,9 @@ def _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, out)
                 j = order[s]
                 ddx = x[j] - xi
                 ddy = y[j] - yi
-                if j != i and np.sqrt(ddx * ddx + ddy * ddy) <= radius and alive[j]:
+                d2 = ddx * ddx + ddy * ddy
+                sensed = d2 <= inside2 or (not d2 > outside2 and np.sqrt(d2) <= radius)
+                if j != i and sensed and alive[j]:
                     if out.shape[0] > 0:
                         out[k] = j
                     k += 1
@@ -263,11 +271,13 @@ def _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, out)
 
 
 @numba.njit(parallel=True, **JIT)
-def neighbour_lists(x, y, radius, cell, alive, grid):
+def neighbour_lists(x, y, theta, radius, cell, alive, grid):
     """
-    Every valid reading of one swarm as (owner i, robot j, range), i ascending and, for each
-    i, j ascending (what nonzero() of the dense mask gives), with the range formula of
-    dense_sensing: over the 3 x 3 cells around each robot (grid), or over all pairs (one cell).
+    Every valid reading of one swarm as (owner i, robot j, range, bearing), i ascending and,
+    for each i, j ascending (what nonzero() of the dense mask gives), with the range formula
+    of dense_sensing and the bearing formula of sensing._GeometryReadings (angles.wrap of
+    atan2 less the heading theta[i]): over the 3 x 3 cells around each robot (grid), or over
+    all pairs (one cell).
     """
     n = x.shape[0]
     if grid:
@@ -286,6 +296,7 @@ def neighbour_lists(x, y, radius, cell, alive, grid):
     owner = np.empty(total, dtype=np.intp)
     sensed = np.empty(total, dtype=np.intp)
     range_ = np.empty(total)
+    bearing = np.empty(total)
     for i in numba.prange(n):
         lo = bounds[i]
         hi = bounds[i + 1]
@@ -298,7 +309,9 @@ def neighbour_lists(x, y, radius, cell, alive, grid):
             ddy = y[j] - y[i]
             owner[t] = i
             range_[t] = np.sqrt(ddx * ddx + ddy * ddy)
-    return owner, sensed, range_
+            bearing[t] = np.remainder(np.arctan2(ddy, ddx) - theta[i] + np.pi,
+                                      2.0 * np.pi) - np.pi
+    return owner, sensed, range_, bearing
 
 
 @numba.njit(**JIT)

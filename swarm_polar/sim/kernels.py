@@ -78,7 +78,7 @@ def load() -> None:
     select(xy, np.ones(1), alive)
     dense_sensing(xy, 1.0, alive)
     first_with(xy, 1.0, alive, zeros, zeros)
-    neighbour_lists(xy[0], 1.0, alive[0])
+    neighbour_lists(xy[0], zeros[0], 1.0, alive[0])
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
     pairs, sizes = candidate_pairs(xy, np.ones(1))
@@ -153,17 +153,19 @@ def first_with(xy: np.ndarray, radius: ArrayLike, alive: np.ndarray, column: int
     return index, found
 
 
-def neighbour_lists(xy: np.ndarray, radius: float,
-                    alive: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def neighbour_lists(xy: np.ndarray, theta: np.ndarray, radius: float,
+                    alive: np.ndarray) -> tuple[np.ndarray, ...]:
     """
-    The valid readings of one swarm (xy (N, 2) [m], alive (N,)) as lists: owner i, sensed
-    robot j and range [m], in the order of nonzero(valid) and with dense_sensing's bits, but
-    without its N x N arrays (cell lists as in select above ALL_PAIRS_MAX robots).
+    The valid readings of one swarm (xy (N, 2) [m], headings theta (N,) [rad], alive (N,))
+    as lists: owner i, sensed robot j, range [m] and bearing [rad], in the order of
+    nonzero(valid) and with the bits of dense_sensing's ranges and of sensing's bearings, but
+    without N x N arrays (cell lists as in select above ALL_PAIRS_MAX robots).
     """
     xy = np.ascontiguousarray(xy, dtype=float)
     radii = _radii(radius, 1)
     grid = _gridded(radii, len(xy))
-    return _jit().neighbour_lists(xy[:, 0].copy(), xy[:, 1].copy(), float(radii[0]),
+    return _jit().neighbour_lists(xy[:, 0].copy(), xy[:, 1].copy(),
+                                  np.ascontiguousarray(theta, dtype=float), float(radii[0]),
                                   float(radii[0] * (1.0 + SLACK)) if grid else np.inf,
                                   np.ascontiguousarray(alive), grid)
 

@@ -220,12 +220,14 @@ class KernelReadings(AllPairsReadings):
 
     def listed(self, b: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """As _GeometryReadings.listed, from neighbour lists while the arrays are not built
-        (the world's rab tables at N = 1000: ~3x cheaper than the N x N arrays)."""
+        (the world's rab tables at N = 1000: ~3x cheaper than the N x N arrays), the
+        bearings computed in the same kernel."""
         if self._range is not None:
             return super().listed(b)
         radius = np.broadcast_to(np.asarray(self.radius, dtype=float), (len(self.xy),))[b]
-        i, m, range_ = kernels.neighbour_lists(self.xy[b], radius, self.alive[b])
-        return i, range_, self._bearings_of(b, i, m), self.source[b][m]
+        i, m, range_, bearing = kernels.neighbour_lists(self.xy[b], self.theta[b], radius,
+                                                        self.alive[b])
+        return i, range_, bearing, self.source[b][m]
 
     def range_at(self, index: ArrayLike) -> np.ndarray:
         """Range [m] of reading `index`, from the geometry while the arrays are not built."""

@@ -26,7 +26,7 @@ from swarm_polar.nodes import convert
 from swarm_polar.nodes.robot import RobotNode
 from swarm_polar.nodes.qos import EVENTS as EVENTS_QOS, ROBOT as QOS
 from swarm_polar.nodes.world import WorldNode, rab_rows
-from swarm_polar.sim import scenarios
+from swarm_polar.sim import kernels, scenarios
 from swarm_polar.sim.sensing import NeighbourListReadings, SensingModel
 
 
@@ -38,11 +38,13 @@ def ctx(ros_env):
     rclpy.shutdown(context=context)
 
 
-@pytest.mark.parametrize('robots, noisy', [(60, False), (60, True), (450, True)])
+@pytest.mark.parametrize('robots, noisy', [(60, False), (60, True), (450, False),
+                                           (450, True)])
 def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
     """The world's tables, robot by robot, from the full (B, N, M) reading arrays: the
-    neighbours it senses in column order, then its beacons; dense pairs and (450 robots with
-    noise) the tree's neighbour lists; nobody senses a failed robot."""
+    neighbours it senses in column order, then its beacons; dense pairs, (450 robots) the
+    kernels' cell lists and (with noise) the tree's neighbour lists; nobody senses a failed
+    robot."""
     extra = {'range_noise': 0.05, 'bearing_noise': 0.02, 'dropout': 0.2} if noisy else {}
     p = SwarmParams(behaviour='flocking', robots=robots, **extra)
     poses = scenarios.initial_postures(p, p.seed)[None]
@@ -68,7 +70,8 @@ def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
     lists = isinstance(nb, NeighbourListReadings)
     sensed = (nb.neighbour[0] if lists
               else np.broadcast_to(np.arange(robots), nb.valid[0].shape))[nb.valid[0]]
-    assert not np.isin(sensed, [2, 5]).any() and lists == (robots > 400)
+    assert not np.isin(sensed, [2, 5]).any()
+    assert lists == (robots > 400 and (noisy or not kernels.AVAILABLE))
     assert nb.valid[0].sum() > 2 * robots and obs.landmark_valid.any()
 
 
