@@ -30,10 +30,11 @@ CONFIG = os.path.join(ROOT, 'config', 'aggregation.yaml')
 
 def _figures(err, doc):
     connected = re.search(r'all robots connected after ([\d.]+) s', err)
-    rate = re.search(r'finished: \d+ steps in [\d.]+ s \(([\d.]+) steps/s\)', err)
+    rate = re.search(r'finished: (\d+) steps in ([\d.]+) s', err)   # the rate to 0.1
     run = doc['runs'][0]
     return {'discovery_s': float(connected.group(1)) if connected else float('nan'),
-            'steps_per_s': float(rate.group(1)) if rate else float('nan'),
+            'steps_per_s': (round(int(rate.group(1)) / float(rate.group(2)), 1) if rate
+                            else float('nan')),
             'period_mean_ms': 1e3 * run.get('realtime', {}).get('period_mean', float('nan')),
             'period_std_ms': 1e3 * run.get('realtime', {}).get('period_std', float('nan')),
             'final_average_distance': run['final']['average_distance'],
@@ -87,18 +88,22 @@ def main():
         got = three_hosts(args.robots, lockstep, loss)
         print(f'lockstep, three hosts, {loss}% loss: {got} '
               f'({got["steps_per_s"] / base["steps_per_s"]:.0%} of one host)', flush=True)
-    if args.lockstep_only:
-        return
+    if not args.lockstep_only:
+        _realtime(args.robots)
+    print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
+
+
+def _realtime(robots):
+    """Realtime at t_s / 2 under 0, 1, 5 and 20% loss, against the lossless run."""
     realtime = ['--iterations', '300', '--set', 'mode=realtime', '--set', 'realtime_factor=2',
                 '--quiet']
     ref = None
     for loss in (0, 1, 5, 20):
-        got = three_hosts(args.robots, realtime, loss)
+        got = three_hosts(robots, realtime, loss)
         ref = ref or got
         gap = got['final_average_distance'] - ref['final_average_distance']
         print(f'realtime (t_s / 2), three hosts, {loss}% loss: {got}; final average distance '
               f'{gap:+.3f} m from the lossless run', flush=True)
-    print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
 
 
 if __name__ == '__main__':
