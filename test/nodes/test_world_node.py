@@ -38,15 +38,16 @@ def ctx(ros_env):
     rclpy.shutdown(context=context)
 
 
-@pytest.mark.parametrize('robots, noisy', [(60, False), (60, True), (450, False),
-                                           (450, True)])
-def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
+@pytest.mark.parametrize('behaviour, robots, noisy', [
+    ('flocking', 60, False), ('flocking', 60, True), ('flocking', 450, False),
+    ('flocking', 450, True), ('aggregation', 450, False)])
+def test_rab_rows_hold_each_robots_readings_then_its_beacons(behaviour, robots, noisy):
     """The world's tables, robot by robot, from the full (B, N, M) reading arrays: the
     neighbours it senses in column order, then its beacons; dense pairs, (450 robots) the
     kernels' cell lists and (with noise) the tree's neighbour lists; nobody senses a failed
-    robot."""
+    robot; aggregation has no beacons."""
     extra = {'range_noise': 0.05, 'bearing_noise': 0.02, 'dropout': 0.2} if noisy else {}
-    p = SwarmParams(behaviour='flocking', robots=robots, **extra)
+    p = SwarmParams(behaviour=behaviour, robots=robots, **extra)
     poses = scenarios.initial_postures(p, p.seed)[None]
     sensing = SensingModel(p, [p.seed], scenarios.landmarks(p, p.seed)[None])
     payload = np.random.default_rng(1).normal(size=(1, robots, 4))
@@ -72,7 +73,8 @@ def test_rab_rows_hold_each_robots_readings_then_its_beacons(robots, noisy):
               else np.broadcast_to(np.arange(robots), nb.valid[0].shape))[nb.valid[0]]
     assert not np.isin(sensed, [2, 5]).any()
     assert lists == (robots > 400 and (noisy or not kernels.AVAILABLE))
-    assert nb.valid[0].sum() > 2 * robots and obs.landmark_valid.any()
+    assert nb.valid[0].sum() > 2 * robots
+    assert obs.landmark_valid.any() == (behaviour == 'flocking')
 
 
 def _spin(executor, until, timeout=10.0):
