@@ -96,9 +96,8 @@ def observations(rabs, compasses, behaviour):
     rows = np.concatenate(rabs) if g else np.zeros((0, len(graph.RAB_COLUMNS) + p))
     owner = np.repeat(np.arange(g), [len(rab) for rab in rabs])   # whose reading each row is
     robot = rows[:, 2] == graph.ROBOT
-    beacons = not robot.all()
     # neighbours: the k-th robot row of robot i goes to column k of row i, in table order
-    r_rows, r_owner = (rows[robot], owner[robot]) if beacons else (rows, owner)
+    r_rows, r_owner = (rows, owner) if robot.all() else (rows[robot], owner[robot])
     per = np.bincount(r_owner, minlength=g)
     m = max(1, int(per.max()) if g else 0)
     # where each row goes in the (G, M) arrays, flattened once for every column
@@ -110,7 +109,7 @@ def observations(rabs, compasses, behaviour):
     if p:
         payload.reshape(g * m, p)[at] = r_rows[:, 3:3 + p]
     # beacons: column 'landmark' is the index (truncated as int() does; others are ignored)
-    b_rows, b_owner = (rows[~robot], owner[~robot]) if beacons else (rows[:0], owner[:0])
+    b_rows, b_owner = rows[~robot], owner[~robot]
     j = np.trunc(b_rows[:, 2])
     known = np.isfinite(j) & (j >= 0) & (j < n_lm)
     b_rows, b_owner, j = b_rows[known], b_owner[known], j[known].astype(int)
