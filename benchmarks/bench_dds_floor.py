@@ -22,33 +22,32 @@ import sys
 import tempfile
 import time
 
+import numpy as np
+import rclpy
+from geometry_msgs.msg import Twist
+from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
+from sensor_msgs.msg import Imu
+from std_msgs.msg import Float64MultiArray
+
+from swarm_polar import graph, guard
+from swarm_polar.machine import cpu_ticks, describe, steal_percent
+from swarm_polar.nodes import qos, wire
+from swarm_polar.nodes.runtime import catch_signals, make_executor
+from swarm_polar.spawner import dds
+from swarm_polar.spawner.processes import split
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 WARMUP = 5   # steps before the clock starts
 
 
-def _nodes_module():
-    """rclpy and the swarm's own pieces, imported in the children only."""
-    import rclpy
-    from geometry_msgs.msg import Twist
-    from sensor_msgs.msg import Imu
-    from std_msgs.msg import Float64MultiArray
-
-    from swarm_polar import graph
-    from swarm_polar.nodes import qos, wire
-    from swarm_polar.nodes.runtime import make_executor
-    return rclpy, Twist, Imu, Float64MultiArray, graph, qos, wire, make_executor
-
-
 def _guard(args):
     """The foreign-traffic guard's Fast DDS profile, as every swarm process has it."""
-    from swarm_polar import guard
     guard.prepare(['-p', f'robots:={args.robots}'])
 
 
 def world(args):
     """Publish every robot's readings, wait for every command, repeat; print the figures."""
-    rclpy, Twist, Imu, Float64MultiArray, graph, qos, wire, make_executor = _nodes_module()
-    import numpy as np
     _guard(args)
     rclpy.init()
     node = rclpy.create_node('world', start_parameter_services=False, enable_rosout=False)
@@ -90,7 +89,6 @@ def world(args):
     matched = time.monotonic() - began
     time.sleep(1.0)   # let the robots' side finish matching too
     publish()
-    from rclpy.task import Future
     never = Future()
     while not state['done']:
         executor.spin_until_future_complete(never, timeout_sec=0.1)
@@ -106,19 +104,14 @@ def world(args):
 
 def robots(args):
     """Answer each robot's pair of readings at once with a ready-made command."""
-    rclpy, Twist, Imu, Float64MultiArray, graph, qos, wire, make_executor = _nodes_module()
-    from swarm_polar.graph import parse_indices
-    from rclpy.signals import SignalHandlerOptions
-    from rclpy.task import Future
-    from swarm_polar.nodes.runtime import catch_signals
     _guard(args)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     stop = catch_signals()
     command = wire.TwistEncoder().encode(0.1, 0.0)
     executor = make_executor()
-    nodes = []
+    nodes = []      # kept alive for the run
     answered = []   # process CPU time at every answer: the steps' CPU is first to last
-    for i in parse_indices(args.indices):
+    for i in graph.parse_indices(args.indices):
         node = rclpy.create_node('robot', namespace='/' + graph.robot_name(i),
                                  start_parameter_services=False, enable_rosout=False)
         pub = node.create_publisher(Twist, graph.CMD_VEL, qos.ROBOT)
@@ -180,9 +173,6 @@ def main():
         return world(args)
     if args.role == 'robots':
         return robots(args)
-    from swarm_polar.machine import cpu_ticks, describe, steal_percent
-    from swarm_polar.spawner import dds
-    from swarm_polar.spawner.processes import split
     print(describe(), flush=True)
     print(f'N = {args.robots}, {args.processes} robot processes, rab tables of {args.rows} '
           f'rows ({24 * args.rows} bytes of values)', flush=True)
