@@ -193,3 +193,21 @@ def test_avoidance_finds_the_same_neighbours_with_and_without_the_kernels(monkey
         b, i, j = sensing._pairs_batch(xy, radius)
         found.append(sorted(zip(b.tolist(), i.tolist(), j.tolist(), strict=True)))
     assert found[0] == found[1] and len(found[0]) > 50
+
+
+def test_bodies_pressed_into_a_jam_stay_in_contact_from_step_to_step():
+    # the projection must leave pushed pairs touching, not a hair apart: otherwise the next
+    # step's drive closes the gap again and every step counts new collisions (the contact
+    # metrics would measure the solver; a linearised guess between the sweeps did this, 7%)
+    p = SwarmParams(behaviour='aggregation', robots=40, iterations=600, body_radius=R,
+                    workspace=4.0)
+    engine = BatchEngine(p, seeds=[0])
+    log = collisions.ContactLog(p.robots, R, p.t_s)
+    touching = onsets = 0
+    for step in range(p.iterations):
+        engine.step()
+        contacts_now, new, _ = log.update(engine.poses[0, :, :2])
+        if step >= 200:                                       # clustered by then
+            touching, onsets = touching + contacts_now, onsets + new
+    assert touching > 20 * (p.iterations - 200)               # a jam: > 20 contacts a step
+    assert onsets < 0.02 * touching
