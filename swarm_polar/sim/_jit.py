@@ -352,3 +352,34 @@ def candidate_pairs(xy, distance, cell, out, counts):
     for b in numba.prange(xy.shape[0]):
         counts[b] = _pairs_of(xy[b, :, 0].copy(), xy[b, :, 1].copy(), distance[b], cell[b],
                               out[b])
+
+
+@numba.njit(parallel=True, **JIT)
+def readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearing, count):
+    """
+    The valid readings of every swarm b with range <= reach[b] (one pass over each swarm's
+    cell lists): with `count`, the number of robot (b, i)'s into bounds[b * N + i + 1];
+    without, its (owner i, range, bearing) into rows bounds[b * N + i] onwards, unordered,
+    with the formulas of neighbour_lists (the same bits).
+    """
+    b, n = xy.shape[0], xy.shape[1]
+    for k in numba.prange(b):
+        x = xy[k, :, 0].copy()
+        y = xy[k, :, 1].copy()
+        order, start, nx, ny, x0, y0, size = _grid(x, y, cell[k], 4 * n + 16)
+        found = np.empty(n if not count else 0, dtype=np.intp)
+        for i in range(n):
+            m = _scan_cells(i, x, y, reach[k], alive[k], order, start, nx, ny, x0, y0, size,
+                            found)
+            if count:
+                bounds[k * n + i + 1] = m
+                continue
+            lo = bounds[k * n + i]
+            for t in range(m):
+                j = found[t]
+                ddx = x[j] - x[i]
+                ddy = y[j] - y[i]
+                owner[lo + t] = i
+                range_[lo + t] = np.sqrt(ddx * ddx + ddy * ddy)
+                bearing[lo + t] = np.remainder(np.arctan2(ddy, ddx) - theta[k, i] + np.pi,
+                                               2.0 * np.pi) - np.pi

@@ -79,6 +79,7 @@ def load() -> None:
     dense_sensing(xy, 1.0, alive)
     first_with(xy, 1.0, alive, zeros, zeros)
     neighbour_lists(xy[0], zeros[0], 1.0, alive[0])
+    readings_within(xy, zeros, np.ones(1), alive)
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
     pairs, sizes = candidate_pairs(xy, np.ones(1))
@@ -168,6 +169,31 @@ def neighbour_lists(xy: np.ndarray, theta: np.ndarray, radius: float,
                                   np.ascontiguousarray(theta, dtype=float), float(radii[0]),
                                   float(radii[0] * (1.0 + SLACK)) if grid else np.inf,
                                   np.ascontiguousarray(alive), grid)
+
+
+def readings_within(xy: np.ndarray, theta: np.ndarray, reach: np.ndarray,
+                    alive: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray,
+                                                np.ndarray]:
+    """
+    The valid readings of B swarms (xy (B, N, 2) [m], theta (B, N) [rad], alive (B, N)) with
+    range <= reach[b] [m] (finite), unordered: ((swarm, owner), range, bearing), the values of
+    neighbour_lists (cell lists just wider than the reach, in one call for all swarms).
+    """
+    xy = np.ascontiguousarray(xy, dtype=float)
+    b, n = xy.shape[:2]
+    reach = np.ascontiguousarray(reach, dtype=float)
+    theta, alive = np.ascontiguousarray(theta, dtype=float), np.ascontiguousarray(alive)
+    bounds = np.zeros(b * n + 1, dtype=np.intp)
+    cell = np.maximum(reach, 1e-9) * (1.0 + SLACK)   # positive: the grid doubles it as needed
+    _jit().readings_within(xy, theta, reach, cell, alive, bounds, np.empty(0, dtype=np.intp),
+                           np.empty(0), np.empty(0), True)                 # the counts
+    np.cumsum(bounds, out=bounds)
+    owner = np.empty(bounds[-1], dtype=np.intp)
+    range_, bearing = np.empty(bounds[-1]), np.empty(bounds[-1])
+    _jit().readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearing,
+                           False)
+    swarm = np.repeat(np.arange(b), bounds[n::n] - bounds[:-1:n])
+    return (swarm, owner), range_, bearing
 
 
 def nearest_farthest(range_: np.ndarray,

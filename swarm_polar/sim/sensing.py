@@ -242,10 +242,13 @@ class KernelReadings(AllPairsReadings):
         return super().nearest_farthest()
 
     def within(self, limit: float) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
-        """As Readings.within; while the arrays are not built, from a cKDTree per swarm."""
+        """As Readings.within; while the arrays are not built, the compiled neighbour lists of
+        each swarm (the ranges and bearings a robot's own `rab` table holds, to the bit)."""
         if self._range is not None:
             return super().within(limit)
         reach = np.minimum(limit, np.broadcast_to(self.radius, (len(self.xy),)))
+        if kernels.AVAILABLE and np.isfinite(reach).all():
+            return kernels.readings_within(self.xy, self.theta, reach, self.alive)
         b, i, j = _pairs_batch(self.xy, reach)              # each pair once, i < j
         dx, dy = self._pair_delta(b, i, j)
         range_ = distance(dx, dy)        # the same bits for j -> i: (-dx)^2 = dx^2
@@ -322,15 +325,8 @@ def _directed_pairs(xy, radius):
 
 
 def _pairs_batch(xy, radius):
-    """
-    (b, i, j) of every pair i < j of B swarms' positions (B, N, 2) within a little more than
-    radius[b] (unordered): from the compiled cell lists (kernels.candidate_pairs, one call for
-    all swarms) when numba is there, else a cKDTree per swarm.
-    """
-    if kernels.AVAILABLE:
-        pairs, sizes = kernels.candidate_pairs(xy, radius * (1.0 + TREE_SLACK))
-        flat = pairs[np.arange(pairs.shape[1]) < sizes[:, None]]
-        return np.repeat(np.arange(len(xy)), sizes), flat[:, 0], flat[:, 1]
+    """(b, i, j) of every pair i < j of B swarms' positions (B, N, 2) within a little more than
+    radius[b] (unordered), from a cKDTree per swarm."""
     found = []
     for k in range(len(xy)):
         pairs = _tree_pairs(xy[k], radius[k])

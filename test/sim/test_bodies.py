@@ -185,14 +185,18 @@ def test_sweeping_only_the_near_pairs_pushes_as_sweeping_every_candidate(monkeyp
 
 def test_avoidance_finds_the_same_neighbours_with_and_without_the_kernels(monkeypatch):
     from swarm_polar.sim import sensing
-    xy = np.random.default_rng(3).uniform(0.0, 3.0, (4, 60, 2))
-    radius = np.array([0.3, 0.5, 0.0, 5.0])
+    rng = np.random.default_rng(3)
+    xy, theta = rng.uniform(0.0, 3.0, (4, 60, 2)), rng.uniform(-math.pi, math.pi, (4, 60))
+    alive = rng.uniform(size=(4, 60)) > 0.1
     found = []
-    for available in (True, False):
+    for available in (True, False):                  # compiled cell lists, or a cKDTree
         monkeypatch.setattr(kernels, 'AVAILABLE', available)
-        b, i, j = sensing._pairs_batch(xy, radius)
-        found.append(sorted(zip(b.tolist(), i.tolist(), j.tolist(), strict=True)))
-    assert found[0] == found[1] and len(found[0]) > 50
+        readings = sensing.KernelReadings(xy=xy, theta=theta, payload=np.zeros((4, 60, 1)),
+                                          radius=np.array([0.3, 0.5, 0.0, 5.0]), alive=alive)
+        (b, i), range_, bearing = readings.within(0.7)
+        found.append(sorted(zip(b.tolist(), i.tolist(), range_.tolist(), bearing.tolist(),
+                                strict=True)))
+    assert found[0] == found[1] and len(found[0]) > 50       # the same bits
 
 
 def test_bodies_pressed_into_a_jam_stay_in_contact_from_step_to_step():
