@@ -52,7 +52,10 @@ def _start(ros_env, out, *extra):
 def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
     intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, topic], env=ros_env)
     time.sleep(1.5)                     # on the domain before the swarm
-    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '2', '--iterations', '1000')
+    # The world's graph shows a participant that was there before it only 1-3 s after the
+    # world started (at one of that participant's announcements): a run of 1000 steps (~3 s)
+    # raced it and missed the intruder in about half the runs.
+    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '2', '--iterations', '4000')
     try:
         _, err = proc.communicate(timeout=180)
     finally:
@@ -61,7 +64,7 @@ def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
     assert proc.returncode == 0, err[-3000:]
     ros = json.loads((tmp_path / 'ros.json').read_text())['runs'][0]
     ref = batch(ROOT / 'config' / 'aggregation.yaml', '--robots', '6', '--seed', '5',
-                '--iterations', '1000', json_path=tmp_path / 'batch.json')['runs'][0]
+                '--iterations', '4000', json_path=tmp_path / 'batch.json')['runs'][0]
     assert np.array_equal(np.array(ros['final_postures']), np.array(ref['final_postures']))
     assert ros['rejected_messages'] == 0          # its NaN commands never reached the world
     assert [(i['topic'], i['node']) for i in ros['intruders']] == [(topic, '/intruder')]
