@@ -76,9 +76,11 @@ def safe_speed(v: ArrayLike, omega: ArrayLike, neighbours: Readings,
     owner = np.ravel_multi_index(owner, v.shape)       # one flat index: faster ufunc.at
     d = 2.0 * params.body_radius + params.safety_margin
     t = params.t_s
-    w = np.broadcast_to(np.asarray(omega, dtype=float), v.shape).ravel()[owner]
-    chord = t * np.sinc(w * t / (2.0 * math.pi))    # c = v * chord (sinc(x) = sin(pi x)/(pi x))
-    cos_b = np.cos(b - 0.5 * w * t)
+    w = np.broadcast_to(np.asarray(omega, dtype=float), v.shape).ravel()
+    # each robot's own terms once, then one value per reading (the same bits as per reading):
+    # c = v * chord, sinc(x) = sin(pi x) / (pi x)
+    chord = (t * np.sinc(w * t / (2.0 * math.pi)))[owner]
+    cos_b = np.cos(b - (0.5 * w * t)[owner])
     h = r * r - d * d
     scale = 4.0 * np.maximum(r, 1e-12) * chord * cos_b
     bound = np.divide(params.avoidance_gain * h, scale, out=np.zeros_like(h),
