@@ -12,7 +12,9 @@ publisher of a topic with its node and GID, compatible or not. The world looks a
 - every second, for the robot topics that the nodes outside the swarm publish: one graph query
   lists the nodes, and one more per foreign node lists its publishers. (Looking at every robot
   topic in turn cost ~10 ms a topic at N = 1000, where the graph holds ~12,000 endpoints: 64
-  topics a second took 2/3 of the world's time and stalled the run.)
+  topics a second took 2/3 of the world's time and stalled the run.);
+- once more in the same way when the run finishes, so that the summary names every intruder
+  the graph holds by then.
 Each intruder is reported once: a warning, an 'intruder' event on swarm/events and a line in
 the run's summary.
 """
@@ -92,7 +94,7 @@ class Intruders:
 
     def scan(self) -> None:
         """Look at the robot topics that nodes outside the swarm publish (a timer calls this
-        every second)."""
+        every second, and the world once more when the run finishes)."""
         node = self.node
         for name, namespace in node.get_node_names_and_namespaces():
             if self.swarm_node(name, namespace):
