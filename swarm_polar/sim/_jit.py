@@ -304,14 +304,19 @@ def neighbour_lists(x, y, theta, radius, cell, alive, grid):
         _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, part)
         part.sort()                     # cell order -> index order
         for t in range(lo, hi):
-            j = sensed[t]
-            ddx = x[j] - x[i]
-            ddy = y[j] - y[i]
             owner[t] = i
-            range_[t] = np.sqrt(ddx * ddx + ddy * ddy)
-            bearing[t] = np.remainder(np.arctan2(ddy, ddx) - theta[i] + np.pi,
-                                      2.0 * np.pi) - np.pi
+            range_[t], bearing[t] = _reading(x, y, i, sensed[t], theta[i])
     return owner, sensed, range_, bearing
+
+
+@numba.njit(**JIT)
+def _reading(x, y, i, j, heading):
+    """Robot i's reading of robot j: the range of dense_sensing and the bearing of
+    sensing._GeometryReadings (angles.wrap of atan2 less the heading), the same bits."""
+    ddx = x[j] - x[i]
+    ddy = y[j] - y[i]
+    return (np.sqrt(ddx * ddx + ddy * ddy),
+            np.remainder(np.arctan2(ddy, ddx) - heading + np.pi, 2.0 * np.pi) - np.pi)
 
 
 @numba.njit(**JIT)
@@ -360,7 +365,7 @@ def readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearin
     The valid readings of every swarm b with range <= reach[b] (one pass over each swarm's
     cell lists): with `count`, the number of robot (b, i)'s into bounds[b * N + i + 1];
     without, its (owner i, range, bearing) into rows bounds[b * N + i] onwards, unordered,
-    with the formulas of neighbour_lists (the same bits).
+    each from _reading as in neighbour_lists (the same bits).
     """
     b, n = xy.shape[0], xy.shape[1]
     for k in numba.prange(b):
@@ -376,10 +381,5 @@ def readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearin
                 continue
             lo = bounds[k * n + i]
             for t in range(m):
-                j = found[t]
-                ddx = x[j] - x[i]
-                ddy = y[j] - y[i]
                 owner[lo + t] = i
-                range_[lo + t] = np.sqrt(ddx * ddx + ddy * ddy)
-                bearing[lo + t] = np.remainder(np.arctan2(ddy, ddx) - theta[k, i] + np.pi,
-                                               2.0 * np.pi) - np.pi
+                range_[lo + t], bearing[lo + t] = _reading(x, y, i, found[t], theta[k, i])
