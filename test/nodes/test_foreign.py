@@ -53,8 +53,8 @@ def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
     intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, topic], env=ros_env)
     time.sleep(1.5)                     # on the domain before the swarm
     # The world's graph shows a participant that was there before it only 1-3 s after the
-    # world started (at one of that participant's announcements): a run of 1000 steps (~3 s)
-    # raced it and missed the intruder in about half the runs.
+    # world started (at one of that participant's announcements): the run must outlast that,
+    # and 1000 steps (~3 s) do not always.
     proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '2', '--iterations', '4000')
     try:
         _, err = proc.communicate(timeout=180)
