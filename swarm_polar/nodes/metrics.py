@@ -53,6 +53,8 @@ MAX_STEP = 2 ** 31 - 1    # an event's step beyond this is malformed (its stamp 
 EXTRA_WAIT = 30.0   # s at most before observing without some --topics (world start_timeout 60)
 SETTLE = 1.5        # s after the expected --topics are matched before observing (seen under
 #                     load: a robot's writer matched its reader 0.6 s after the reader did)
+DRAIN = 0.5         # s without a --topics message after the last step before the file closes
+DRAIN_MAX = 5.0     # s at most of that wait (a topic that never falls quiet)
 
 
 def message_class(type_name):
@@ -96,7 +98,8 @@ class MetricsNode(Node):
                        if not any(fnmatch.fnmatch(t, p) for t in self.expected)]
         self.observing = False
         self.matched_at = None
-        self.started = self.last_new = time.monotonic()
+        self.started = self.last_new = self.last_extra = time.monotonic()
+        self.complete_at = None
         if self.patterns:
             # The world waits for swarm/poses subscribers: subscribe once the extra topics
             # are found, so they are recorded from the first step too.
@@ -187,11 +190,12 @@ class MetricsNode(Node):
             if name in self.extra or not self.wanted(name):
                 continue
             type_name = types[0]
+            # As deep as the swarm topics' readers: with the robot topics' depth (100) a
+            # recorder busy with its steps lost bursts of them in a fast lockstep run.
             self.extra[name] = self.create_subscription(
                 message_class(type_name), name,
-                lambda data, n=name, t=type_name: self.writer.write_cdr(n, t, data,
-                                                                        self.sim_ns),
-                qos.ROBOT, raw=True)
+                lambda data, n=name, t=type_name: self.on_extra(n, t, data), qos.STATE,
+                raw=True)
             self.last_new = now
         if self.observing:
             return
@@ -214,13 +218,25 @@ class MetricsNode(Node):
                     f'(e.g. {absent[0]}): not published within {EXTRA_WAIT:.0f} s')
             self.observe()
 
+    def on_extra(self, topic, type_name, data):
+        """Record a message of a --topics topic, stamped with the latest sim time."""
+        self.last_extra = time.monotonic()
+        self.writer.write_cdr(topic, type_name, data, self.sim_ns)
+
     def done(self):
         """True once the run finished and every step's poses were recorded (a run given up
-        at step k: those up to k)."""
+        at step k: those up to k), and the --topics have fallen quiet: their readers still
+        hold the last steps' messages when the poses are complete (DRAIN s from then or
+        from the last of them, at most DRAIN_MAX s)."""
         if not self.writer.recording:   # published only: nothing to complete
             return self.finished
-        return self.finished and self.poses_seen >= min(self.params.iterations,
-                                                        self.finished_step)
+        if not (self.finished and self.poses_seen >= min(self.params.iterations,
+                                                         self.finished_step)):
+            return False
+        now = time.monotonic()
+        self.complete_at = now if self.complete_at is None else self.complete_at
+        quiet = now - max(self.last_extra, self.complete_at)
+        return not self.extra or quiet > DRAIN or now - self.complete_at > DRAIN_MAX
 
     def destroy_node(self):
         """Finish the file, then destroy the node."""

@@ -11,7 +11,7 @@ import time
 import numpy as np
 import pytest
 import rclpy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, Vector3
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -287,6 +287,35 @@ def test_recorder_topics_that_name_no_robot_topic(ctx, tmp_path, monkeypatch):
     assert _spin(ex, lambda: typo.observing, timeout=10)
     assert len(warned) == 1 and '/robt_*' in warned[0]
     _close(ex, found, typo)
+
+
+def test_a_recorder_busy_elsewhere_keeps_every_robot_message_and_drains_them_at_the_end(
+        ctx, tmp_path):
+    # A lockstep world does not wait for the recorder: robot topics pile up in its readers
+    # while it writes a step. 400 commands sent while it is not spinning, then 'finished':
+    # all 400 are in the file (readers of robot depth, 100, kept the last 100; and the file
+    # was closed at 'finished' with some of them still unread).
+    from swarm_polar.nodes import metrics
+    from swarm_polar.recording import mcap_io
+    path = tmp_path / 'busy.mcap'
+    robot = Node('robot_0', context=ctx)
+    cmd = robot.create_publisher(Twist, '/robot_0/cmd_vel', QOS)
+    events = robot.create_publisher(String, graph.EVENTS, EVENTS_QOS)
+    overrides = [Parameter('behaviour', value='aggregation'), Parameter('robots', value=1)]
+    recorder = metrics.MetricsNode(str(path), topics=['/robot_0/cmd_vel'], context=ctx,
+                                   parameter_overrides=overrides)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(robot)
+    ex.add_node(recorder)
+    assert _spin(ex, lambda: recorder.observing, timeout=20)
+    for k in range(400):
+        cmd.publish(Twist(linear=Vector3(x=k * 1e-3)))
+    events.publish(String(data=json.dumps({'event': 'finished', 'step': 0})))
+    assert _spin(ex, recorder.done, timeout=20)
+    _close(ex, robot, recorder)
+    speeds = [msg.linear.x for _, _, msg in
+              mcap_io.RunReader(str(path)).messages(topics=['/robot_0/cmd_vel'])]
+    assert speeds == [k * 1e-3 for k in range(400)]
 
 
 def test_a_metrics_node_that_only_publishes_is_not_an_observer_the_world_waits_for(ctx):
