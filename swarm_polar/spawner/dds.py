@@ -223,3 +223,24 @@ def discovery_server_command(address: str = '0.0.0.0', port: int = 11811,
     env = dict(os.environ)
     env['LD_LIBRARY_PATH'] = ':'.join(libs + [p for p in [env.get('LD_LIBRARY_PATH')] if p])
     return [binary, '-i', str(server_id), '-l', address, '-p', str(port)], env
+
+
+def clean_segments(timeout: float = 30.0) -> bool:
+    """
+    Remove the shared-memory files (/dev/shm/fastrtps_*, ~33 MB a participant) that Fast DDS
+    participants killed by a signal left behind: `fastdds shm clean`, from the rmw wheel (next
+    to the venv's python) or a ROS 2 install. It keeps whatever a live participant holds, so
+    other swarms on the machine are untouched. Best effort: whether it ran.
+    """
+    import shutil
+    import subprocess
+    tool = os.path.join(os.path.dirname(sys.executable), 'fastdds')
+    tool = tool if os.path.exists(tool) else shutil.which('fastdds')
+    if not tool:
+        return False
+    try:
+        subprocess.run([tool, 'shm', 'clean'], capture_output=True, timeout=timeout,
+                       check=True)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return True

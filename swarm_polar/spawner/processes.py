@@ -17,7 +17,7 @@ import sys
 import threading
 import time
 
-from swarm_polar.spawner.dds import MANY_PROCESSES
+from swarm_polar.spawner import dds
 
 STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
 FINE = (0, 130, -signal.SIGINT, -signal.SIGTERM)   # exit statuses that are not a crash
@@ -36,7 +36,7 @@ def default_processes(robots):
 
 def forked(groups):
     """Whether the robot groups (lists of indices) are forked by a fork server."""
-    return len(groups) > MANY_PROCESSES and max(map(len, groups)) <= FORK_GROUP_MAX
+    return len(groups) > dds.MANY_PROCESSES and max(map(len, groups)) <= FORK_GROUP_MAX
 
 
 def split(robots, processes):
@@ -173,10 +173,22 @@ class Swarm:
         return [(label, p.returncode) for label, p in self.children
                 if p.poll() is not None and p.returncode not in FINE]
 
+    def signalled(self):
+        """Labels of children that ended by a signal (they did not tear down their DDS)."""
+        return [label for label, p in self.children
+                if p.poll() is not None and p.returncode < 0]
+
     def stop(self):
-        """SIGINT every child, then SIGTERM, then SIGKILL; wait for all of them."""
+        """SIGINT every child, then SIGTERM, then SIGKILL; wait for all of them. Children
+        that ended by a signal leave their shared-memory files: remove them."""
         if self.waiting:   # a fork server that forked nothing leaves at once
             self.forks.proc.stdin.close()
+        self._terminate()
+        if self.signalled():
+            dds.clean_segments()
+
+    def _terminate(self):
+        """The signals of stop(), STOP_GRACE s apart, until every child has exited."""
         for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
             alive = [p for _, p in self.children if p.poll() is None]
             if not alive:

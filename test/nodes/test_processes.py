@@ -13,6 +13,7 @@ import numpy as np
 import psutil
 import pytest
 from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, spawn
+from helpers import zombie_segments
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
@@ -188,6 +189,7 @@ def test_sigterm_to_the_spawner_stops_even_a_child_that_cannot_act_on_signals(ro
     # must escalate to SIGKILL rather than die and leave it to its parent-death SIGTERM.
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'aggregation.yaml'), '--with-world',
                    '--robots', '2', '--processes', '1', '--iterations', '1000000', '--quiet']
+    zombie_segments()   # what earlier tests' killed processes left in /dev/shm
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     children = []
@@ -199,6 +201,8 @@ def test_sigterm_to_the_spawner_stops_even_a_child_that_cannot_act_on_signals(ro
         proc.send_signal(signal.SIGTERM)
         assert proc.wait(timeout=30) == 130
         assert not _gone(children, timeout=5)
+        # the killed world's shared-memory segment (~33 MB) is removed, not left to pile up
+        assert zombie_segments() == 0
     finally:
         reap(proc)
         for child in children:   # a spawner that died at once left them behind
