@@ -134,13 +134,13 @@ def _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start, n
         k = _sweep_near(xy, pairs, near, count, movable, radius, touching, anchor, limit)
         for rest in range(k + 1, pairs.shape[0]):
             _push(xy, pairs[rest, 0], pairs[rest, 1], movable, radius, touching)
-        _walls(xy, movable, lo, hi)
-        if k < pairs.shape[0] or _farthest(xy, anchor) > limit:
+        from_anchor, from_start = _walls(xy, movable, lo, hi, anchor, start)
+        if k < pairs.shape[0] or from_anchor > limit:
             anchor[:] = xy
             count = _nearby(xy, pairs, (2.0 + NEAR) * radius, near)
         if _resolved(xy, pairs, near, count, radius, tolerance, resolved):
             return 0
-        if _farthest(xy, start) > reach:
+        if from_start > reach:
             return 1
     return 2
 
@@ -185,19 +185,27 @@ def _push(xy, i, j, movable, radius, touching):
     overlap = 2.0 * radius - dist
     if overlap <= 0.0:
         return False
-    mi, mj = (1.0 if movable[i] else 0.0), (1.0 if movable[j] else 0.0)
     ux, uy = (dx / dist, dy / dist) if dist > 0.0 else (1.0, 0.0)
-    si, sj = mi / (mi + mj) * overlap, mj / (mi + mj) * overlap
+    if movable[i] and movable[j]:
+        si = sj = 0.5 * overlap
+    else:
+        si, sj = (overlap, 0.0) if movable[i] else (0.0, overlap)
     xy[i, 0], xy[i, 1] = xy[i, 0] - si * ux, xy[i, 1] - si * uy
     xy[j, 0], xy[j, 1] = xy[j, 0] + sj * ux, xy[j, 1] + sj * uy
     return True
 
 
-def _walls(xy, movable, lo, hi):
-    """Every live robot back into [lo, hi]^2 [m], in place."""
+def _walls(xy, movable, lo, hi, anchor, start):
+    """Every live robot back into [lo, hi]^2 [m], in place; then the largest coordinate
+    change [m] of any robot since `anchor` and since `start` (one pass over the robots)."""
+    far_anchor, far_start = 0.0, 0.0
     for i in range(xy.shape[0]):
         if movable[i]:
             xy[i, 0], xy[i, 1] = min(max(xy[i, 0], lo), hi), min(max(xy[i, 1], lo), hi)
+        far_anchor = max(far_anchor, abs(xy[i, 0] - anchor[i, 0]),
+                         abs(xy[i, 1] - anchor[i, 1]))
+        far_start = max(far_start, abs(xy[i, 0] - start[i, 0]), abs(xy[i, 1] - start[i, 1]))
+    return far_anchor, far_start
 
 
 def _resolved(xy, pairs, near, count, radius, tolerance, clear):
@@ -209,14 +217,6 @@ def _resolved(xy, pairs, near, count, radius, tolerance, clear):
         if dx * dx + dy * dy <= clear and 2.0 * radius - math.sqrt(dx * dx + dy * dy) > tolerance:
             return False
     return True
-
-
-def _farthest(xy, start):
-    """The largest coordinate change [m] of any robot since `start`."""
-    far = 0.0
-    for i in range(xy.shape[0]):
-        far = max(far, abs(xy[i, 0] - start[i, 0]), abs(xy[i, 1] - start[i, 1]))
-    return far
 
 
 def substeps(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
