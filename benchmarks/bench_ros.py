@@ -5,10 +5,11 @@ ROS 2 swarm: wall time and lockstep steps/s, start-up, CPU and memory per proces
 period accuracy, recording overhead, replay speed.
 
 Run: .venv/bin/python benchmarks/bench_ros.py [--iterations 2000] [--big-iterations 2000]
-         [--cases table,recording,live,realtime,replay,bound,startup]
+         [--cases table,recording,recording1000,live,realtime,replay,bound,startup]
 Each case runs scripts/spawn_swarm.py in its own ROS domain; figures are printed as measured.
 `recording` and `live` run the same N = 100 swarm without and with --record (--view FILE.rrd)
-back to back, so their ratio holds when the machine's speed drifts. `startup` times 100
+back to back, so their ratio holds when the machine's speed drifts; `recording1000` does so
+for N = 1000 in 3 processes, 100 lockstep steps, three pairs. `startup` times 100
 robots in 100 processes, 50 steps, from the command to the first step and to the exit.
 """
 
@@ -144,7 +145,8 @@ def _by_role(roles):
     return out
 
 
-CASES = ('table', 'recording', 'live', 'realtime', 'replay', 'bound', 'startup')
+CASES = ('table', 'recording', 'recording1000', 'live', 'realtime', 'replay', 'bound',
+         'startup')
 
 
 def main():
@@ -163,9 +165,12 @@ def main():
     if 'table' in chosen:
         table(args)
     if 'recording' in chosen:
-        side_by_side(args, 'recording', lambda tmp: ('--record', os.path.join(tmp, 'r.mcap')))
+        side_by_side('recording', _record, iterations=args.big_iterations)
+    if 'recording1000' in chosen:    # issue target: under 15% slower
+        side_by_side('recording', _record, n=1000, processes=3, iterations=100, pairs=3)
     if 'live' in chosen:
-        side_by_side(args, 'live view', lambda tmp: ('--view', os.path.join(tmp, 'live.rrd')))
+        side_by_side('live view', lambda tmp: ('--view', os.path.join(tmp, 'live.rrd')),
+                     iterations=args.big_iterations)
     if 'realtime' in chosen:
         for n in (10, 100):    # how closely the step period is held
             period = realtime_stats(n)
@@ -211,18 +216,24 @@ def table(args):
               flush=True)
 
 
-def side_by_side(args, label, extra):
-    """The same run (N = 100, P = 4) without and with extra options, back to back; CPU per
+def _record(tmp):
+    """The spawner's options that record into a file in tmp."""
+    return ('--record', os.path.join(tmp, 'r.mcap'))
+
+
+def side_by_side(label, extra, n=100, processes=4, iterations=2000, pairs=1):
+    """The same run without and with extra options, back to back (`pairs` times); CPU per
     step of all processes too, which the machine's steal does not change."""
-    tmp = tempfile.mkdtemp()
-    plain = run(100, 4, args.big_iterations)
-    other = run(100, 4, args.big_iterations, extra=extra(tmp))
-    slow = plain['steps_per_s'] / other['steps_per_s'] - 1
-    print(f'{label}, N = 100, P = 4: {plain["steps_per_s"]:.1f} steps/s without, '
-          f'{other["steps_per_s"]:.1f} with ({100 * slow:+.0f}% slower; steal '
-          f'{plain["steal"]:.0f}% / {other["steal"]:.0f}%); CPU of all processes '
-          f'{plain["cpu_ms_per_step"]:.1f} / {other["cpu_ms_per_step"]:.1f} ms a step',
-          flush=True)
+    for _ in range(pairs):
+        tmp = tempfile.mkdtemp()
+        plain = run(n, processes, iterations)
+        other = run(n, processes, iterations, extra=extra(tmp))
+        slow = plain['steps_per_s'] / other['steps_per_s'] - 1
+        print(f'{label}, N = {n}, P = {processes}: {plain["steps_per_s"]:.1f} steps/s '
+              f'without, {other["steps_per_s"]:.1f} with ({100 * slow:+.0f}% slower; steal '
+              f'{plain["steal"]:.0f}% / {other["steal"]:.0f}%); CPU of all processes '
+              f'{plain["cpu_ms_per_step"]:.1f} / {other["cpu_ms_per_step"]:.1f} ms a step',
+              flush=True)
 
 
 def replay_speed():
