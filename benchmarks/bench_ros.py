@@ -231,9 +231,16 @@ def side_by_side(label, extra, n=100, processes=4, iterations=2000, pairs=1):
         slow = plain['steps_per_s'] / other['steps_per_s'] - 1
         print(f'{label}, N = {n}, P = {processes}: {plain["steps_per_s"]:.1f} steps/s '
               f'without, {other["steps_per_s"]:.1f} with ({100 * slow:+.0f}% slower; steal '
-              f'{plain["steal"]:.0f}% / {other["steal"]:.0f}%); CPU of all processes '
-              f'{plain["cpu_ms_per_step"]:.1f} / {other["cpu_ms_per_step"]:.1f} ms a step',
+              f'{plain["steal"]:.0f}% / {other["steal"]:.0f}%); CPU of all processes while '
+              f'stepping {_stepping_ms(plain):.1f} / {_stepping_ms(other):.1f} ms a step',
               flush=True)
+
+
+def _stepping_ms(r):
+    """CPU ms a step of all of a run's processes between its first step and its end (without
+    the start-up, which dominates the whole-run figure of a short run of many robots)."""
+    total = sum(a + b for a, b in r['cpu_running'].values()) or float('nan')
+    return 1e3 * total / r['iterations']
 
 
 def replay_speed():
