@@ -9,7 +9,6 @@ the repository's own checks at the top). Shared helpers live in helpers.py besid
 
 import os
 import pathlib
-import subprocess
 import sys
 
 import pytest
@@ -25,10 +24,7 @@ def pytest_sessionfinish(session, exitstatus):
     them in /dev/shm, ~33 MB each: 11 GB of memory on a developer machine after a few dozen
     runs, which slowed it)."""
     from helpers import zombie_segments
-    try:
-        zombie_segments()
-    except (OSError, subprocess.SubprocessError, AttributeError):
-        pass   # no fastdds tool: nothing to clean with
+    zombie_segments()   # best effort: without the fastdds tool nothing is cleaned
 
 
 @pytest.fixture

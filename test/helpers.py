@@ -217,11 +217,8 @@ class Hosts:
 
 
 def zombie_segments():
-    """Clean Fast DDS's shared-memory leftovers of dead processes (`fastdds shm clean`, which
-    the rmw wheel ships; it keeps what a live participant holds): how many segments there
-    were."""
-    import re
-    tool = pathlib.Path(sys.executable).parent / 'fastdds'
-    out = subprocess.run([str(tool), 'shm', 'clean'], capture_output=True, text=True,
-                         timeout=60, check=True).stdout
-    return int(re.search(r'(\d+) zombie segments cleaned', out).group(1))
+    """Clean Fast DDS's shared-memory leftovers of dead processes (the spawner's
+    `dds.clean_segments`: `fastdds shm clean`, which keeps what a live participant holds): how
+    many segments there were (None: the tool could not run)."""
+    from swarm_polar.spawner import dds
+    return dds.clean_segments(timeout=60)

@@ -210,11 +210,8 @@ def discovery_server_command(address: str = '0.0.0.0', port: int = 11811,
     (`fast-discovery-server`, next to the venv's python): its libraries are in the venv's lib
     and the wheel's `ros_fastrtps.libs`, which it finds only through LD_LIBRARY_PATH.
     """
-    import shutil
     import sysconfig
-    binary = os.path.join(os.path.dirname(sys.executable), 'fast-discovery-server')
-    if not os.path.exists(binary):
-        binary = shutil.which('fast-discovery-server') or ''
+    binary = _fast_dds_tool('fast-discovery-server')
     if not binary:
         raise SwarmPolarError('fast-discovery-server not found (it comes with the '
                               'ros-jazzy-rclpy[fastrtps] wheels, or a ROS 2 install)')
@@ -225,22 +222,31 @@ def discovery_server_command(address: str = '0.0.0.0', port: int = 11811,
     return [binary, '-i', str(server_id), '-l', address, '-p', str(port)], env
 
 
-def clean_segments(timeout: float = 30.0) -> bool:
+def clean_segments(timeout: float = 30.0) -> int | None:
     """
     Remove the shared-memory files (/dev/shm/fastrtps_*, ~33 MB a participant) that Fast DDS
     participants killed by a signal left behind: `fastdds shm clean`, from the rmw wheel (next
     to the venv's python) or a ROS 2 install. It keeps whatever a live participant holds, so
-    other swarms on the machine are untouched. Best effort: whether it ran.
+    other swarms on the machine are untouched. Best effort: how many segments it removed, or
+    None when it could not run.
     """
-    import shutil
+    import re
     import subprocess
-    tool = os.path.join(os.path.dirname(sys.executable), 'fastdds')
-    tool = tool if os.path.exists(tool) else shutil.which('fastdds')
+    tool = _fast_dds_tool('fastdds')
     if not tool:
-        return False
+        return None
     try:
-        subprocess.run([tool, 'shm', 'clean'], capture_output=True, timeout=timeout,
-                       check=True)
+        out = subprocess.run([tool, 'shm', 'clean'], capture_output=True, text=True,
+                             timeout=timeout, check=True).stdout
     except (OSError, subprocess.SubprocessError):
-        return False
-    return True
+        return None
+    found = re.search(r'(\d+) zombie segments cleaned', out)
+    return int(found.group(1)) if found else None
+
+
+def _fast_dds_tool(name: str) -> str:
+    """A Fast DDS tool of the rmw wheel (next to the venv's python) or on the PATH; '' if
+    neither has it."""
+    import shutil
+    binary = os.path.join(os.path.dirname(sys.executable), name)
+    return binary if os.path.exists(binary) else shutil.which(name) or ''
