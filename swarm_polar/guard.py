@@ -41,6 +41,7 @@ HEARTBEAT = 50_000_000        # ns: the swarm writers' heartbeat on one host (th
 # heartbeat later: with 5% loss on every link, lockstep across three hosts ran at 7 steps/s
 # with 50 ms and at 17 with 10 ms (100 robots; 63 without loss, bench_hosts.py).
 OFF_HOST_HEARTBEAT = 10_000_000
+SOCKET_BUFFER = 4 * 2 ** 20   # bytes
 SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
 # A repair waits for the heartbeat, then Fast DDS's reader waits 5 ms before its NACK and the
 # writer 5 ms before resending: both waits are 0 where a heartbeat is set (5% loss across
@@ -56,6 +57,12 @@ _WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
 _DOCUMENT = """<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
+    <participant profile_name="swarm_polar_participant" is_default_profile="true">
+      <rtps>
+        <sendSocketBufferSize>{buffer}</sendSocketBufferSize>
+        <listenSocketBufferSize>{buffer}</listenSocketBufferSize>
+      </rtps>
+    </participant>
 {entries}
   </profiles>
 </dds>
@@ -86,8 +93,13 @@ def swarm_writers(heartbeat: int = OFF_HOST_HEARTBEAT) -> str:
 
 
 def document(robots: int) -> str:
-    """A whole Fast DDS profiles file: the guard's entries and the swarm writers'."""
-    return _DOCUMENT.format(entries=entries(robots) + swarm_writers())
+    """
+    A whole Fast DDS profiles file, for participants beyond one host: the guard's entries, the
+    swarm writers', and 4 MB socket buffers for the builtin transports (with Linux's 208 kB
+    default the world's host dropped 5-12 datagrams a step of a 100-robot lockstep run across
+    three hosts, RcvbufErrors, each waiting for a reliable repair).
+    """
+    return _DOCUMENT.format(entries=entries(robots) + swarm_writers(), buffer=SOCKET_BUFFER)
 
 
 def robots_in(argv: list[str], default: int = 10) -> int:

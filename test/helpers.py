@@ -194,6 +194,15 @@ class Hosts:
         return subprocess.Popen(['ip', 'netns', 'exec', self.names[k], *cmd], env=env,
                                 **kwargs)
 
+    def receive_buffer_drops(self, k):
+        """Datagrams host k's UDP sockets dropped so far because their receive buffer was full
+        (RcvbufErrors of the namespace's /proc/net/snmp)."""
+        out = subprocess.run(['ip', 'netns', 'exec', self.names[k], 'cat', '/proc/net/snmp'],
+                             check=True, capture_output=True, text=True).stdout
+        names, values = (line.split()[1:] for line in out.splitlines()
+                         if line.startswith('Udp:'))
+        return int(dict(zip(names, values, strict=True))['RcvbufErrors'])
+
     def nft(self, k, script):
         """Run an nftables script in host k."""
         subprocess.run(['ip', 'netns', 'exec', self.names[k], 'nft', '-f', '-'], input=script,

@@ -49,7 +49,6 @@ from swarm_polar.core.errors import SwarmPolarError
 MANY_PROCESSES = 16
 PEERS = 120            # participant ports announced to on 127.0.0.1
 INFRASTRUCTURE = 4     # participants before the robots': monitor, world, metrics (+ 1 spare)
-SOCKET_BUFFER = 4 * 2 ** 20   # bytes
 SHM_SEGMENT = 32 * 2 ** 20
 SHM_PORT_QUEUE = 8192
 ANNOUNCEMENTS = (20, 250_000_000)   # initial announcements: count, period [ns]
@@ -134,7 +133,7 @@ def localhost_profile(shared_memory, announce, robots=0, ports=None):
     return _PROFILE.format(
         peers=PEERS, locators=locators,
         guard=guard.entries(robots, heartbeat=None) if robots else '',
-        buffer=SOCKET_BUFFER,
+        buffer=guard.SOCKET_BUFFER,
         shm_descriptor=_SHM_DESCRIPTOR.format(segment=SHM_SEGMENT, port_queue=SHM_PORT_QUEUE)
         if shared_memory else '',
         shm_transport='\n          <transport_id>swarm_polar_shm</transport_id>'

@@ -84,6 +84,25 @@ def _run(hosts, env, tmp_path, *options, record=False, during=None):
     return err, json.loads((tmp_path / 'run.json').read_text())
 
 
+def test_a_step_of_readings_to_another_host_overflows_no_socket(hosts):
+    # The world's readings of one step for 100 robots that sense one another (2.4 kB each),
+    # ten steps in a row, to a robot host: its socket keeps them all (4 MB buffers, the
+    # guard's profile), where with Linux's default 208 kB datagrams were dropped and waited
+    # for a repair.
+    env = _env(hosts, 'multicast')
+    peer = [sys.executable, str(ROOT / 'test' / 'nodes' / 'burst_peer.py')]
+    before = hosts.receive_buffer_drops(1)
+    pub = hosts.popen(0, [*peer, 'pub', '100', '10'], env)
+    try:
+        sub = hosts.popen(1, [*peer, 'sub', '100', '10'], env, stdout=subprocess.PIPE,
+                          text=True)
+        out, _ = sub.communicate(timeout=120)
+    finally:
+        reap(pub)
+    assert out.strip() == 'received 1000'
+    assert hosts.receive_buffer_drops(1) - before == 0
+
+
 def _server(hosts, env):
     return hosts.popen(0, [sys.executable, '-m', 'swarm_polar', 'discovery-server', '--address',
                            hosts.addresses[0]], env, stderr=subprocess.DEVNULL)
