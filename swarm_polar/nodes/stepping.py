@@ -10,7 +10,10 @@ When the world steps: the two strategies of the world node's parameter `mode`.
   and they publish no stop that could land in a step. A robot that has not answered within
   `deadline` s is failed.
 - `Realtime` advances on a wall-clock timer (t_s / realtime_factor) with the latest commands;
-  a robot silent for more than `deadline` s is failed.
+  a robot silent for more than `deadline` s is failed. Its timing (in the 'finished' event and
+  the summary's `realtime`) counts the periods that overran the target by more than OVERRUN
+  and the late commands: robot-steps at which a robot heard from before had not answered the
+  step's readings yet, and so moved on its previous command (a slow host or a lossy network).
 
   A robot's first command may take up to `start_timeout` (when longer than `deadline`). DDS
   matches the two ends of a topic separately: the world starts once it has matched every
@@ -32,6 +35,7 @@ import time
 import numpy as np
 
 KEEPALIVE = 0.25    # s: lockstep, waiting for a slow robot: resend the others' compass this often
+OVERRUN = 0.010     # s: realtime, a period longer than the target by more than this overran it
 
 
 class Lockstep:
@@ -83,6 +87,7 @@ class Realtime:
         self.period = node.params.t_s / world_params.realtime_factor
         self.command_timeout = world_params.command_timeout
         self.ticks = []
+        self.late = 0   # commands that missed their step (robot-steps)
 
     def begin(self):
         """Start the step timer."""
@@ -95,6 +100,9 @@ class Realtime:
             return
         now = time.monotonic()
         self.ticks.append(now)
+        # A live robot heard from before that has not answered this step's readings yet
+        # moves on its last command: its answer comes too late for the step.
+        self.late += int(np.count_nonzero(node.alive & node.heard & ~node.answered()))
         # A robot not heard from for command_timeout stands still, as a real base whose
         # cmd_vel stopped coming (a robot cut off by the network): it moves again with its
         # next command.
@@ -115,13 +123,16 @@ class Realtime:
             node.fail(i, f'silent for more than {name} = {limit[i]} s')
 
     def timing(self):
-        """How closely the step period was held [s]."""
+        """How closely the step period was held [s]; the periods more than OVERRUN over it,
+        and the robot-steps that went on a late command."""
         period = np.diff(self.ticks)
         if not len(period):
             return {}
         return {'period_mean': float(period.mean()), 'period_std': float(period.std()),
                 'period_max': float(period.max()),
-                'period_p95': float(np.percentile(period, 95)), 'period_target': self.period}
+                'period_p95': float(np.percentile(period, 95)), 'period_target': self.period,
+                'period_overruns': int(np.count_nonzero(period > self.period + OVERRUN)),
+                'late_commands': self.late}
 
 
 STRATEGIES = {'lockstep': Lockstep, 'realtime': Realtime}

@@ -246,7 +246,8 @@ def write_summary(path, params, monitor, crashed, interrupted=False):
     record['intruders'] = end.get('intruders', [])
     record['steps'] = end['step']
     period = {k: end[k] for k in ('period_mean', 'period_std', 'period_max', 'period_p95',
-                                  'period_target') if k in end}
+                                  'period_target', 'period_overruns', 'late_commands')
+              if k in end}
     if period:                  # realtime: how closely the world held its step period [s]
         record['realtime'] = period
     if interrupted:

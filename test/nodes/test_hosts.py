@@ -165,6 +165,8 @@ def test_a_partitioned_robot_host_stops_and_rejoins_in_realtime(hosts, tmp_path)
                     '--set', 'mode=realtime', '--set', 'deadline=10.0',
                     '--behaviour', 'rendezvous', record=True, during=cut_for_five_seconds)
     assert doc['runs'][0]['failed'] == [], err[-3000:]   # nobody was failed: they rejoined
+    # Host 2's three robots went on their last commands (late) for most of the cut.
+    assert doc['runs'][0]['realtime']['late_commands'] >= 3 * int(3.0 / 0.22)
     poses = replay.load(str(tmp_path / 'run.mcap'))['poses']
     assert len(poses) == 91                              # every step recorded
     moved = np.linalg.norm(np.diff(poses[:, :, :2], axis=0), axis=-1)     # (T - 1, N)

@@ -187,6 +187,17 @@ def test_realtime_gives_a_robot_start_timeout_for_its_first_command(ctx):
         world.params, world.params.seed)[0, 0]       # it moved once it answered
 
 
+def test_realtime_counts_the_steps_a_robot_answered_too_late(ctx):
+    # Silent for five steps (shorter than deadline), the robot goes on with its last command
+    # there: five late commands at least, and it is not failed.
+    fake = FakeRobot(ctx, [(0.5, 0.0)] * 5 + [(None, None)] * 5 + [(0.5, 0.0)])
+    world = _world(ctx, iterations=30, **REALTIME)
+    assert _finish(ctx, world, fake) == [] and world.ok
+    timing = world.stepping.timing()
+    assert 5 <= timing['late_commands'] < 15, timing
+    assert 0 <= timing['period_overruns'] <= 29
+
+
 def test_realtime_fails_a_robot_that_never_answers_at_start_timeout(ctx):
     fake = FakeRobot(ctx, [(None, None)])
     world = _world(ctx, iterations=1000, **REALTIME)
