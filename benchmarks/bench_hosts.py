@@ -37,6 +37,8 @@ def _figures(err, doc):
                             else float('nan')),
             'period_mean_ms': 1e3 * run.get('realtime', {}).get('period_mean', float('nan')),
             'period_std_ms': 1e3 * run.get('realtime', {}).get('period_std', float('nan')),
+            'late_commands': run.get('realtime', {}).get('late_commands'),
+            'period_overruns': run.get('realtime', {}).get('period_overruns'),
             'final_average_distance': run['final']['average_distance'],
             'failed': len(run['failed'])}
 
