@@ -32,13 +32,14 @@ def _figures(err, doc):
     connected = re.search(r'all robots connected after ([\d.]+) s', err)
     rate = re.search(r'finished: (\d+) steps in ([\d.]+) s', err)   # the rate to 0.1
     run = doc['runs'][0]
+    realtime = run.get('realtime', {})
     return {'discovery_s': float(connected.group(1)) if connected else float('nan'),
             'steps_per_s': (round(int(rate.group(1)) / float(rate.group(2)), 1) if rate
                             else float('nan')),
-            'period_mean_ms': 1e3 * run.get('realtime', {}).get('period_mean', float('nan')),
-            'period_std_ms': 1e3 * run.get('realtime', {}).get('period_std', float('nan')),
-            'late_commands': run.get('realtime', {}).get('late_commands'),
-            'period_overruns': run.get('realtime', {}).get('period_overruns'),
+            'period_mean_ms': 1e3 * realtime.get('period_mean', float('nan')),
+            'period_std_ms': 1e3 * realtime.get('period_std', float('nan')),
+            'late_commands': realtime.get('late_commands'),
+            'period_overruns': realtime.get('period_overruns'),
             'final_average_distance': run['final']['average_distance'],
             'failed': len(run['failed'])}
 

@@ -38,7 +38,7 @@ def publish(node):
         if time.monotonic() - start > TIMEOUT:
             sys.exit('burst_peer: the subscriber never matched')
         rclpy.spin_once(node, timeout_sec=0.05)
-    table = wire.table_encoder(graph.RAB_COLUMNS).encode(np.ones((ROWS, 3)))
+    table = wire.table_encoder(graph.RAB_COLUMNS).encode(np.ones((ROWS, len(graph.RAB_COLUMNS))))
     for _ in range(BURSTS):
         for p in pubs:
             p.publish(table)

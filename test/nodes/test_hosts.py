@@ -93,11 +93,11 @@ def test_a_step_of_readings_to_another_host_overflows_no_socket(hosts):
     peer = [sys.executable, str(ROOT / 'test' / 'nodes' / 'burst_peer.py')]
     before = hosts.receive_buffer_drops(1)
     pub = hosts.popen(0, [*peer, 'pub', '100', '10'], env)
+    sub = hosts.popen(1, [*peer, 'sub', '100', '10'], env, stdout=subprocess.PIPE, text=True)
     try:
-        sub = hosts.popen(1, [*peer, 'sub', '100', '10'], env, stdout=subprocess.PIPE,
-                          text=True)
         out, _ = sub.communicate(timeout=120)
     finally:
+        reap(sub)
         reap(pub)
     assert out.strip() == 'received 1000'
     assert hosts.receive_buffer_drops(1) - before == 0
