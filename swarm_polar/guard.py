@@ -51,6 +51,19 @@ _NOW = '<sec>0</sec><nanosec>0</nanosec>'
 _TIMES = ('<times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod>'
           f'<nackResponseDelay>{_NOW}</nackResponseDelay></times>')
 _READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay></times>'
+# s: on one host, how long a robot topic's writer ignores NACKs for a sample it has just sent
+# (Fast DDS's default 0). Fast DDS restarts this timer for every reader at every sample; with
+# 0 it fires at once, and each firing makes the participant's event thread re-sort all its
+# timers while holding the lock that every publish takes. At N = 1000 the world's event thread
+# took ~10% of the machine in that sort and a publish ~56 us; with 2 s a reader's timer is
+# restarted at most every 2 s (docs/PERFORMANCE.md, "Where a lockstep step goes"). Shorter
+# than the default 3 s heartbeat, so a sample lost on one host (a full shared-memory queue)
+# is still resent at the first heartbeat. Beyond one host it stays 0: a NACK there answers a
+# loss, and must be served at once.
+ONE_HOST_NACK_SUPPRESSION = 2
+DEFAULT_HEARTBEAT_S = 3       # Fast DDS's heartbeat period on the robot topics on one host
+_SUPPRESSED = ('<times><nackSupressionDuration><sec>{sec}</sec><nanosec>0</nanosec>'
+               '</nackSupressionDuration></times>')
 _ENTRY = ('    <{kind} profile_name="/{robot}/{topic}"><qos><ownership><kind>EXCLUSIVE</kind>'
           '</ownership></qos>{times}</{kind}>')
 _WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
@@ -74,11 +87,13 @@ def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
     The XML profiles of every robot topic's writers and readers: EXCLUSIVE ownership, and
     the writers' heartbeat period [ns]: a sample lost on a lossy link is then repaired within
     about that, not the default 3 s, which stalled a lockstep step at every loss, with no
-    wait before the reader's NACK and the writer's resend. (The spawner's localhost profile
-    gives None: nothing is lost on one host.)
+    wait before the reader's NACK and the writer's resend. The spawner's localhost profile
+    gives None: nothing is lost on one host, and its writers keep Fast DDS's heartbeat and
+    suppress NACKs for ONE_HOST_NACK_SUPPRESSION seconds after a sample.
     """
-    times = {'data_writer': _TIMES.format(period=heartbeat),
-             'data_reader': _READER_TIMES} if heartbeat else {}
+    times = ({'data_writer': _TIMES.format(period=heartbeat), 'data_reader': _READER_TIMES}
+             if heartbeat else
+             {'data_writer': _SUPPRESSED.format(sec=ONE_HOST_NACK_SUPPRESSION)})
     return '\n'.join([f'    {MARKER}'] + [
         _ENTRY.format(kind=kind, robot=graph.robot_name(i), topic=topic,
                       times=times.get(kind, ''))

@@ -9,8 +9,10 @@ acknowledgements on the swarm topics.
 import pathlib
 import subprocess
 import sys
+import xml.etree.ElementTree as ElementTree
 
 from helpers import reap, ROOT, spawn
+from swarm_polar import graph, guard
 from swarm_polar.spawner.dds import localhost_profile, PROFILES_ENV, use_localhost_profile
 
 # Publishes a few messages once matched, reports whether it maps a Fast DDS shared-memory segment.
@@ -65,6 +67,31 @@ def test_only_a_localhost_range_without_user_transports_is_changed(tmp_path):
     assert env == {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT', PROFILES_ENV: profile}
     assert pathlib.Path(profile).read_text() == localhost_profile(False, True)
     assert 'SHM' in localhost_profile(True, False) and 'SHM' not in localhost_profile(False, True)
+
+
+def _suppressions(document):
+    """{writer profile: its nackSupressionDuration [s]} over a Fast DDS profiles document."""
+    space = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ElementTree.fromstring(document)
+    found = {}
+    for writer in root.iterfind('.//d:data_writer', space):
+        duration = writer.find('d:times/d:nackSupressionDuration', space)
+        found[writer.get('profile_name')] = (
+            0.0 if duration is None else int(duration.find('d:sec', space).text)
+            + 1e-9 * int(duration.find('d:nanosec', space).text))
+    return found
+
+
+def test_robot_writers_suppress_nacks_on_one_host_only_and_within_a_heartbeat():
+    # One host: each sample's suppression timer restarts at most every ONE_HOST_NACK_SUPPRESSION
+    # seconds, but a lost sample must still be resent at the first (3 s) heartbeat.
+    one_host = _suppressions(localhost_profile(True, True, robots=3))
+    robot_writers = {f'/{graph.robot_name(i)}/{t}' for i in range(3) for t in guard.ROBOT_TOPICS}
+    assert robot_writers <= set(one_host)
+    assert all(0 < one_host[w] < guard.DEFAULT_HEARTBEAT_S for w in robot_writers)
+    # Beyond one host a NACK answers a loss and is served at once.
+    off_host = _suppressions(guard.document(3))
+    assert robot_writers <= set(off_host) and not any(off_host.values())
 
 
 def test_profile_participants_use_shared_memory_as_told_and_meet_localhost(tmp_path, ros_env):
