@@ -55,8 +55,8 @@ _READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay>
 # (Fast DDS's default 0). Fast DDS restarts this timer for every reader at every sample; with
 # 0 it fires at once, and each firing makes the participant's event thread re-sort all its
 # timers while holding the lock that every publish takes. At N = 1000 the world's event thread
-# took ~10% of the machine in that sort and a publish ~56 us; with 2 s a reader's timer is
-# restarted at most every 2 s (docs/PERFORMANCE.md, "Where a lockstep step goes"). Shorter
+# took ~10% of the machine in that sort; with 2 s a reader's timer is restarted at most
+# every 2 s, and the thread took ~6% (docs/PERFORMANCE.md, "Where a lockstep step goes"). Shorter
 # than the default 3 s heartbeat, so a sample lost on one host (a full shared-memory queue)
 # is still resent at the first heartbeat. Beyond one host it stays 0: a NACK there answers a
 # loss, and must be served at once.
