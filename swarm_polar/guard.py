@@ -51,19 +51,27 @@ _NOW = '<sec>0</sec><nanosec>0</nanosec>'
 _TIMES = ('<times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod>'
           f'<nackResponseDelay>{_NOW}</nackResponseDelay></times>')
 _READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay></times>'
-# s: on one host, how long a robot topic's writer ignores NACKs for a sample it has just sent
-# (Fast DDS's default 0). Fast DDS restarts this timer for every reader at every sample; with
-# 0 it fires at once, and each firing makes the participant's event thread re-sort all its
-# timers while holding the lock that every publish takes. At N = 1000 the world's event thread
-# took ~10% of the machine in that sort; with 2 s a reader's timer is restarted at most
-# every 2 s, and the thread took ~6% (docs/PERFORMANCE.md, "Where a lockstep step goes"). Shorter
-# than the default 3 s heartbeat, so a sample lost on one host (a full shared-memory queue)
-# is still resent at the first heartbeat. Beyond one host it stays 0: a NACK there answers a
-# loss, and must be served at once.
-ONE_HOST_NACK_SUPPRESSION = 2
-DEFAULT_HEARTBEAT_S = 3       # Fast DDS's heartbeat period on the robot topics on one host
-_SUPPRESSED = ('<times><nackSupressionDuration><sec>{sec}</sec><nanosec>0</nanosec>'
-               '</nackSupressionDuration></times>')
+# On one host, up to ONE_HOST_TIMERS_ROBOTS robots: the robot topics' writers ignore NACKs for
+# ONE_HOST_NACK_SUPPRESSION [ns] after a sample (Fast DDS's default 0) and send their heartbeat
+# every ONE_HOST_HEARTBEAT [ns] (default 3 s). Fast DDS restarts the suppression timer for
+# every reader at every sample; at 0 it fires at once, and each firing makes the participant's
+# event thread sort all its timers while holding the lock that every publish takes (at
+# N = 1000 the world's event thread took ~10% of the machine in that sort). With 0.25 s a
+# reader's timer restarts at most every 0.25 s. A NACK that comes sooner is ignored: a reader
+# that matched its writer only after the first sample asks for it at once, and is then served
+# at the next heartbeat, hence the 0.5 s one (with 2 s of suppression and the 3 s heartbeat,
+# robots failed at step 0 with deadline = 2 s). Lockstep at N = 100 ran 7-18% faster (N = 300:
+# +24% and -1%); at N = 1000 the heartbeat's messages cost more than the sort saves (21-29%
+# slower), so
+# bigger swarms keep Fast DDS's timers (docs/PERFORMANCE.md, "Fast DDS's timers"). Beyond one
+# host the guard's own times apply: a NACK there answers a loss, and is served at once.
+ONE_HOST_TIMERS_ROBOTS = 300
+ONE_HOST_HEARTBEAT = 500_000_000
+ONE_HOST_NACK_SUPPRESSION = 250_000_000
+_ONE_HOST_TIMES = (f'<times><heartbeatPeriod><sec>0</sec><nanosec>{ONE_HOST_HEARTBEAT}</nanosec>'
+                   '</heartbeatPeriod><nackSupressionDuration><sec>0</sec>'
+                   f'<nanosec>{ONE_HOST_NACK_SUPPRESSION}</nanosec></nackSupressionDuration>'
+                   '</times>')
 _ENTRY = ('    <{kind} profile_name="/{robot}/{topic}"><qos><ownership><kind>EXCLUSIVE</kind>'
           '</ownership></qos>{times}</{kind}>')
 _WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
@@ -88,12 +96,13 @@ def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
     the writers' heartbeat period [ns]: a sample lost on a lossy link is then repaired within
     about that, not the default 3 s, which stalled a lockstep step at every loss, with no
     wait before the reader's NACK and the writer's resend. The spawner's localhost profile
-    gives None: nothing is lost on one host, and its writers keep Fast DDS's heartbeat and
-    suppress NACKs for ONE_HOST_NACK_SUPPRESSION seconds after a sample.
+    gives None (one host): up to ONE_HOST_TIMERS_ROBOTS robots the writers get the one-host
+    heartbeat and NACK suppression above, beyond it Fast DDS's defaults.
     """
-    times = ({'data_writer': _TIMES.format(period=heartbeat), 'data_reader': _READER_TIMES}
-             if heartbeat else
-             {'data_writer': _SUPPRESSED.format(sec=ONE_HOST_NACK_SUPPRESSION)})
+    if heartbeat:
+        times = {'data_writer': _TIMES.format(period=heartbeat), 'data_reader': _READER_TIMES}
+    else:
+        times = {'data_writer': _ONE_HOST_TIMES} if robots <= ONE_HOST_TIMERS_ROBOTS else {}
     return '\n'.join([f'    {MARKER}'] + [
         _ENTRY.format(kind=kind, robot=graph.robot_name(i), topic=topic,
                       times=times.get(kind, ''))

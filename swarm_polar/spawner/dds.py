@@ -26,10 +26,10 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
 - a 50 ms heartbeat for the writers of the swarm topics: their readers acknowledge a sample
   only when asked, and the world, which leaves once its observers acknowledged every step,
   otherwise waited for the default 3 s heartbeat after each run;
-- the robot topics' writers ignore NACKs for 2 s after a sample
-  (guard.ONE_HOST_NACK_SUPPRESSION): with Fast DDS's 0 every sample's timer fired at once and
-  made each participant's event thread re-sort all its timers under the lock every publish
-  takes;
+- up to guard.ONE_HOST_TIMERS_ROBOTS robots, the robot topics' writers ignore NACKs for
+  0.25 s after a sample and send a heartbeat every 0.5 s: with Fast DDS's 0 every sample's
+  suppression timer fired at once and made each participant's event thread re-sort all its
+  timers under the lock every publish takes (guard.py);
 - for robot processes forked by the fork server (processes.forked: beyond MANY_PROCESSES
   processes of at most FORK_GROUP_MAX robots), a profile with which they do not announce
   themselves to one another: only to the first INFRASTRUCTURE participant ports (the monitor,

@@ -69,29 +69,39 @@ def test_only_a_localhost_range_without_user_transports_is_changed(tmp_path):
     assert 'SHM' in localhost_profile(True, False) and 'SHM' not in localhost_profile(False, True)
 
 
-def _suppressions(document):
-    """{writer profile: its nackSupressionDuration [s]} over a Fast DDS profiles document."""
+def _writer_times(document):
+    """{writer profile: (heartbeat, NACK suppression) [s], None where Fast DDS's default}."""
     space = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
-    root = ElementTree.fromstring(document)
-    found = {}
-    for writer in root.iterfind('.//d:data_writer', space):
-        duration = writer.find('d:times/d:nackSupressionDuration', space)
-        found[writer.get('profile_name')] = (
-            0.0 if duration is None else int(duration.find('d:sec', space).text)
-            + 1e-9 * int(duration.find('d:nanosec', space).text))
-    return found
+
+    def seconds(writer, name):
+        duration = writer.find(f'd:times/d:{name}', space)
+        return None if duration is None else (int(duration.find('d:sec', space).text)
+                                              + 1e-9 * int(duration.find('d:nanosec', space).text))
+    return {w.get('profile_name'): (seconds(w, 'heartbeatPeriod'),
+                                    seconds(w, 'nackSupressionDuration'))
+            for w in ElementTree.fromstring(document).iterfind('.//d:data_writer', space)}
 
 
-def test_robot_writers_suppress_nacks_on_one_host_only_and_within_a_heartbeat():
-    # One host: each sample's suppression timer restarts at most every ONE_HOST_NACK_SUPPRESSION
-    # seconds, but a lost sample must still be resent at the first (3 s) heartbeat.
-    one_host = _suppressions(localhost_profile(True, True, robots=3))
-    robot_writers = {f'/{graph.robot_name(i)}/{t}' for i in range(3) for t in guard.ROBOT_TOPICS}
-    assert robot_writers <= set(one_host)
-    assert all(0 < one_host[w] < guard.DEFAULT_HEARTBEAT_S for w in robot_writers)
+def _robot_writers(robots):
+    return {f'/{graph.robot_name(i)}/{t}' for i in range(robots) for t in guard.ROBOT_TOPICS}
+
+
+def test_robot_writers_suppress_nacks_on_one_host_for_less_than_a_heartbeat():
+    # One host, small swarms: a reader's suppression timer restarts at most every 0.25 s, and a
+    # NACK it ignored (a reader that matched after the first sample) is served at the next
+    # heartbeat, which must come after the suppression and well within a deadline.
+    small = _writer_times(localhost_profile(True, True, robots=3))
+    assert _robot_writers(3) <= set(small)
+    for name in _robot_writers(3):
+        heartbeat, suppression = small[name]
+        assert 0 < suppression < heartbeat <= 0.5
+    # Bigger swarms keep Fast DDS's timers (their heartbeat's messages cost more).
+    big = guard.ONE_HOST_TIMERS_ROBOTS + 1
+    times = _writer_times(localhost_profile(True, True, robots=big))
+    assert {times[w] for w in _robot_writers(big)} == {(None, None)}
     # Beyond one host a NACK answers a loss and is served at once.
-    off_host = _suppressions(guard.document(3))
-    assert robot_writers <= set(off_host) and not any(off_host.values())
+    off_host = _writer_times(guard.document(3))
+    assert all(off_host[w][1] is None for w in _robot_writers(3))
 
 
 def test_profile_participants_use_shared_memory_as_told_and_meet_localhost(tmp_path, ros_env):
