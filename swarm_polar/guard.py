@@ -62,9 +62,9 @@ _READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay>
 # at the next heartbeat, hence the 0.5 s one (with 2 s of suppression and the 3 s heartbeat,
 # robots failed at step 0 with deadline = 2 s). Lockstep at N = 100 ran 7-18% faster (N = 300:
 # +24% and -1%); at N = 1000 the heartbeat's messages cost more than the sort saves (21-29%
-# slower), so
-# bigger swarms keep Fast DDS's timers (docs/PERFORMANCE.md, "Fast DDS's timers"). Beyond one
-# host the guard's own times apply: a NACK there answers a loss, and is served at once.
+# slower), so bigger swarms keep Fast DDS's timers (docs/PERFORMANCE.md, "Fast DDS's
+# timers"). Beyond one host the guard's own times apply: a NACK there answers a loss, and is
+# served at once.
 ONE_HOST_TIMERS_ROBOTS = 300
 ONE_HOST_HEARTBEAT = 500_000_000
 ONE_HOST_NACK_SUPPRESSION = 250_000_000
