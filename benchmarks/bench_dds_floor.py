@@ -12,7 +12,7 @@ one network namespace and the robot processes in two others (as benchmarks/bench
 runs the swarm: multicast discovery, UDP, the guard's off-host profile; needs root).
 
 Run: .venv/bin/python benchmarks/bench_dds_floor.py [--robots 1000] [--processes 3]
-         [--rows 200] [--steps 60] [--hosts]
+         [--rows 200] [--steps 60] [--settle 1] [--hosts]
 """
 
 import argparse
@@ -87,7 +87,7 @@ def world(args):
             or any(node.count_publishers(f'{n}/{graph.CMD_VEL}') == 0 for n in names):
         executor.spin_once(timeout_sec=0.1)
     matched = time.monotonic() - began
-    time.sleep(1.0)   # let the robots' side finish matching too
+    time.sleep(args.settle)   # let the robots' side finish matching, and discovery go quiet
     publish()
     never = Future()
     while not state['done']:
@@ -163,6 +163,9 @@ def main():
     parser.add_argument('--processes', type=int, default=3)
     parser.add_argument('--rows', type=int, default=200, help='rows of every rab table')
     parser.add_argument('--steps', type=int, default=60)
+    parser.add_argument('--settle', type=float, default=1.0, metavar='S',
+                        help='seconds between the matching and the first step (let discovery '
+                             'go quiet first; default 1)')
     parser.add_argument('--role', choices=('world', 'robots'), help=argparse.SUPPRESS)
     parser.add_argument('--indices', help=argparse.SUPPRESS)
     parser.add_argument('--domain', type=int, default=37)
@@ -178,7 +181,7 @@ def main():
           f'rows ({24 * args.rows} bytes of values)', flush=True)
     ticks = cpu_ticks()
     me = [sys.executable, os.path.abspath(__file__), '--robots', str(args.robots),
-          '--rows', str(args.rows), '--steps', str(args.steps)]
+          '--rows', str(args.rows), '--steps', str(args.steps), '--settle', str(args.settle)]
     groups = [[*me, '--role', 'robots', '--indices', f'{ids[0]}-{ids[-1]}']
               for ids in split(list(range(args.robots)), args.processes)]
     with tempfile.TemporaryDirectory() as tmp:

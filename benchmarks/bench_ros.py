@@ -5,11 +5,13 @@ ROS 2 swarm: wall time and lockstep steps/s, start-up, CPU and memory per proces
 period accuracy, recording overhead, replay speed.
 
 Run: .venv/bin/python benchmarks/bench_ros.py [--iterations 2000] [--big-iterations 2000]
-         [--cases table,recording,recording1000,live,realtime,replay,bound,startup]
+         [--realtime-steps 2000]
+         [--cases table,recording,recording1000,live,realtime,replay,bound,realtime1000,startup]
 Each case runs scripts/spawn_swarm.py in its own ROS domain; figures are printed as measured.
 `recording` and `live` run the same N = 100 swarm without and with --record (--view FILE.rrd)
 back to back, so their ratio holds when the machine's speed drifts; `recording1000` does so
-for N = 1000 in 3 processes, 100 lockstep steps, three pairs. `startup` times 100
+for N = 1000 in 3 processes, 100 lockstep steps, three pairs. `realtime1000` runs realtime
+mode at N = 1000 in 1, 2, 3 and 10 robot processes (--realtime-steps each). `startup` times 100
 robots in 100 processes, 50 steps, from the command to the first step and to the exit.
 """
 
@@ -146,7 +148,7 @@ def _by_role(roles):
 
 
 CASES = ('table', 'recording', 'recording1000', 'live', 'realtime', 'replay', 'bound',
-         'startup')
+         'realtime1000', 'startup')
 
 
 def main():
@@ -157,6 +159,8 @@ def main():
     parser.add_argument('--skip-100-processes', action='store_true')
     parser.add_argument('--bound-out', default=os.path.join(ROOT, 'docs', 'ros_bound'),
                         help='bound case: write PREFIX.json and PREFIX.png')
+    parser.add_argument('--realtime-steps', type=int, default=2000,
+                        help='realtime1000 case: steps of each run (the issue: 2000)')
     parser.add_argument('--cases', default=','.join(CASES),
                         help=f'comma-separated, of {", ".join(CASES)}')
     args = parser.parse_args()
@@ -182,6 +186,8 @@ def main():
         replay_speed()
     if 'bound' in chosen:
         bound(args.bound_out)
+    if 'realtime1000' in chosen:
+        realtime1000(args.realtime_steps)
     if 'startup' in chosen:
         startup()
     return 0
@@ -280,9 +286,7 @@ def bound(prefix):
     """Lockstep steps/s and CPU per robot-step over N x P, then realtime at the best P of
     each N: whether the period holds; the table, PREFIX.json and a figure PREFIX.png."""
     rows = []
-    print(f"{'N':>5}{'P':>4}{'mode':>10}{'steps/s':>9}{'p95 ms':>8}{'holds':>6}"
-          f"{'discovery s':>12}{'MB/robot':>9}{'world ms/step':>14}{'robots us/robot-step':>21}"
-          f"{'DDS threads %':>14}{'steal %':>8}", flush=True)
+    _bound_header()
     for n, (processes, steps) in BOUND.items():
         best = None
         for p in processes:
@@ -298,6 +302,25 @@ def bound(prefix):
     held = [r['n'] for r in rows if r['mode'] == 'realtime' and r['holds']]
     print(f'largest N at which realtime holds (p95 within {HOLDS * 1e3:.0f} ms of t_s): '
           f'{max(held) if held else "none"}; wrote {prefix}.json and {prefix}.png', flush=True)
+
+
+def _bound_header():
+    """The column names of _bound_row's lines."""
+    print(f"{'N':>5}{'P':>4}{'mode':>10}{'steps/s':>9}{'p95 ms':>8}{'holds':>6}"
+          f"{'discovery s':>12}{'MB/robot':>9}{'world ms/step':>14}{'robots us/robot-step':>21}"
+          f"{'DDS threads %':>14}{'steal %':>8}", flush=True)
+
+
+REALTIME1000_PROCESSES = (1, 2, 3, 10)
+
+
+def realtime1000(steps):
+    """Realtime mode at N = 1000 for each robot process count of REALTIME1000_PROCESSES
+    (the bound table runs realtime only at the fastest lockstep P, which is not the P that
+    holds the period best)."""
+    _bound_header()
+    for p in REALTIME1000_PROCESSES:
+        _bound_row(1000, p, steps, 'realtime')
 
 
 def _bound_row(n, p, steps, mode):
