@@ -111,11 +111,11 @@ class ArrayEncoder:
         """
         rows = np.ascontiguousarray(rows, dtype='<f8')
         tail = rows.shape[1:]
-        data = rows.tobytes()
+        data = memoryview(rows).cast('B')   # no copy: each table's bytes are copied once
         size = 8 * math.prod(tail)
         header = self.header
         edges = np.asarray(bounds).tolist()
-        return [header((stop - start,) + tail) + data[start * size:stop * size]
+        return [b''.join((header((stop - start,) + tail), data[start * size:stop * size]))
                 for start, stop in zip(edges[:-1], edges[1:], strict=True)]
 
 
