@@ -112,7 +112,7 @@ class ArrayEncoder:
         """
         rows = np.ascontiguousarray(rows, dtype='<f8')
         tail = rows.shape[1:]
-        data = memoryview(rows).cast('B')   # no copy: each table's bytes are copied once
+        data = memoryview(rows.reshape(-1).view(np.uint8))   # no copy (empty rows too)
         size = 8 * math.prod(tail)
         header = self.header
         edges = np.asarray(bounds).tolist()

@@ -143,6 +143,7 @@ def test_batched_encoders_give_each_item_the_bytes_of_the_single_encoders():
     assert table.encode_split(rows, bounds) == [
         table.encode(rows[a:b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
     assert table.encode_split(np.asfortranarray(rows), bounds) == table.encode_split(rows, bounds)
+    assert table.encode_split(np.zeros((0, 4)), [0, 0, 0]) == [table.encode(np.zeros((0, 4)))] * 2
     compass = wire.CompassEncoder()
     theta = np.concatenate([g.uniform(-7, 7, 30), [0.0, np.pi, -np.pi]])
     assert compass.encode_headings(theta, (41, 5)) == [compass.encode(t, (41, 5)) for t in theta]
