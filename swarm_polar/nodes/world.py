@@ -80,11 +80,11 @@ def rab_rows(obs, n_payload):
     rows[k:, 0] = obs.landmark_range[0][b_owner, beacon]
     rows[k:, 1] = obs.landmark_bearing[0][b_owner, beacon]
     rows[k:, 2], rows[k:, 3:] = beacon, np.nan
+    if not len(b_owner):   # the readings come robot by robot already (owner ascending)
+        return rows, np.searchsorted(owner, np.arange(n + 1))
     whose = np.concatenate([owner, b_owner])
     bounds = np.zeros(n + 1, dtype=np.intp)
     np.cumsum(np.bincount(whose, minlength=n), out=bounds[1:])
-    if not len(b_owner):   # the readings come robot by robot already
-        return rows, bounds
     order = np.argsort(whose, kind='stable')   # each robot's neighbours, then its beacons
     return rows[order], bounds
 
