@@ -47,10 +47,22 @@ SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
 # writer 5 ms before resending: both waits are 0 where a heartbeat is set (5% loss across
 # three hosts: 19 and 19 steps/s against 15 and 16, pairs in one run each; the lossless rate
 # unchanged, 55-58% against 51-54% of one host).
-_NOW = '<sec>0</sec><nanosec>0</nanosec>'
-_TIMES = ('<times><heartbeatPeriod><sec>0</sec><nanosec>{period}</nanosec></heartbeatPeriod>'
-          f'<nackResponseDelay>{_NOW}</nackResponseDelay></times>')
-_READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay></times>'
+
+
+def _times(**durations: int) -> str:
+    """A Fast DDS <times> element of these durations [ns], in this order."""
+    inner = ''.join(f'<{name}><sec>{ns // 10 ** 9}</sec><nanosec>{ns % 10 ** 9}</nanosec>'
+                    f'</{name}>' for name, ns in durations.items())
+    return f'<times>{inner}</times>'
+
+
+def _writer_times(heartbeat: int) -> str:
+    """A writer's heartbeat period [ns] and no wait before a resend."""
+    return _times(heartbeatPeriod=heartbeat, nackResponseDelay=0)
+
+
+_READER_TIMES = _times(heartbeatResponseDelay=0)
+
 # On one host, up to ONE_HOST_TIMERS_ROBOTS robots: the robot topics' writers ignore NACKs for
 # ONE_HOST_NACK_SUPPRESSION [ns] after a sample (Fast DDS's default 0) and send their heartbeat
 # every ONE_HOST_HEARTBEAT [ns] (default 3 s). Fast DDS restarts the suppression timer for
@@ -68,10 +80,8 @@ _READER_TIMES = f'<times><heartbeatResponseDelay>{_NOW}</heartbeatResponseDelay>
 ONE_HOST_TIMERS_ROBOTS = 300
 ONE_HOST_HEARTBEAT = 500_000_000
 ONE_HOST_NACK_SUPPRESSION = 250_000_000
-_ONE_HOST_TIMES = (f'<times><heartbeatPeriod><sec>0</sec><nanosec>{ONE_HOST_HEARTBEAT}</nanosec>'
-                   '</heartbeatPeriod><nackSupressionDuration><sec>0</sec>'
-                   f'<nanosec>{ONE_HOST_NACK_SUPPRESSION}</nanosec></nackSupressionDuration>'
-                   '</times>')
+_ONE_HOST_TIMES = _times(heartbeatPeriod=ONE_HOST_HEARTBEAT,
+                         nackSupressionDuration=ONE_HOST_NACK_SUPPRESSION)
 _ENTRY = ('    <{kind} profile_name="/{robot}/{topic}"><qos><ownership><kind>EXCLUSIVE</kind>'
           '</ownership></qos>{times}</{kind}>')
 _WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
@@ -100,7 +110,7 @@ def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
     heartbeat and NACK suppression above, beyond it Fast DDS's defaults.
     """
     if heartbeat:
-        times = {'data_writer': _TIMES.format(period=heartbeat), 'data_reader': _READER_TIMES}
+        times = {'data_writer': _writer_times(heartbeat), 'data_reader': _READER_TIMES}
     else:
         times = {'data_writer': _ONE_HOST_TIMES} if robots <= ONE_HOST_TIMERS_ROBOTS else {}
     return '\n'.join([f'    {MARKER}'] + [
@@ -112,7 +122,7 @@ def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
 
 def swarm_writers(heartbeat: int = OFF_HOST_HEARTBEAT) -> str:
     """Profiles of the world's swarm-level writers (/clock, swarm/*): their heartbeat [ns]."""
-    times = _TIMES.format(period=heartbeat)
+    times = _writer_times(heartbeat)
     return '\n' + '\n'.join(_WRITER.format(topic=t, times=times) for t in SWARM_WRITERS)
 
 

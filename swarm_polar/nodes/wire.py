@@ -107,8 +107,8 @@ class ArrayEncoder:
     def encode_split(self, rows, bounds):
         """
         Bytes of the tables rows[bounds[k]:bounds[k + 1]] for every k, the same as encode()
-        of each (one conversion of the data for all of them, each table's bytes copied once:
-        10^6 rows took ~5 ms, against ~30-50 ms through tobytes() and slices of it).
+        of each (one conversion of the data for all of them; each table's bytes are copied
+        once, straight from the rows' buffer).
         """
         rows = np.ascontiguousarray(rows, dtype='<f8')
         tail = rows.shape[1:]
