@@ -14,16 +14,24 @@ the expected size of the cluster a randomly picked robot belongs to. The paper p
 (1/n) sum_i size^2(R_i); read with the sum over robots that would be (1/n) sum_c |c|^3 and not a
 size, so we take the square to belong to the sum over clusters, as in the source. Both read 1 for
 a scattered swarm, as the paper reports at the start.
+
+The components come from the graph of the pairs closer than T_close while few pairs are
+(cKDTree), and from single linkage (scipy's MST over all N^2 / 2 distances) once more than
+DENSE N^2 are, as in a gathered swarm: the sparse graph costs ~70 ns a pair, and a gathered
+swarm of 1000 has 499,500 of them (~70 ms against ~10 ms). Both label the clusters in the order
+of their first robot, so the labels do not depend on the path.
 """
 
 import numpy as np
+from scipy.cluster.hierarchy import fcluster, linkage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
-from scipy.spatial.distance import cdist
+from scipy.spatial.distance import cdist, pdist
 from numpy.typing import ArrayLike
 
 _BLOCK = 2048
+DENSE = 1 / 16   # pairs closer than T_close, as a share of N^2, above which single linkage pays
 
 
 def distance_sums(positions: ArrayLike) -> np.ndarray:
@@ -58,11 +66,29 @@ def main_aggregate(avg_distances: ArrayLike) -> np.ndarray:
 def cluster_labels(positions: ArrayLike, t_close: float) -> np.ndarray:
     """Cluster label of each robot: connected components of dist < t_close (eq. 12)."""
     positions = np.asarray(positions, dtype=float)
+    radius = np.nextafter(t_close, 0.0)  # both paths take <=; eq. 12 is strict
+    tree = cKDTree(positions)
     n = len(positions)
-    radius = np.nextafter(t_close, 0.0)  # query_pairs uses <=; eq. 12 is strict
-    pairs = cKDTree(positions).query_pairs(radius, output_type='ndarray')
+    if n > 2 and tree.count_neighbors(tree, radius) - n > 2 * DENSE * n * n:  # ordered pairs
+        return labels_by_linkage(positions, radius)
+    return labels_by_pairs(tree, radius)
+
+
+def labels_by_pairs(tree: cKDTree, radius: float) -> np.ndarray:
+    """Connected components of the pairs at most `radius` [m] apart, numbered in the order of
+    their first robot (connected_components visits the robots in index order)."""
+    n = tree.n
+    pairs = tree.query_pairs(radius, output_type='ndarray')
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
     return connected_components(graph, directed=False)[1]
+
+
+def labels_by_linkage(positions: np.ndarray, radius: float) -> np.ndarray:
+    """The same components by single linkage cut at `radius` [m] (the clusters whose merge
+    distance is at most radius), renumbered in the order of their first robot."""
+    flat = fcluster(linkage(pdist(positions), 'single'), radius, criterion='distance')
+    _, first, inverse = np.unique(flat, return_index=True, return_inverse=True)
+    return np.argsort(np.argsort(first))[inverse].astype(np.int32)
 
 
 def cluster_sizes(positions: ArrayLike, t_close: float) -> np.ndarray:

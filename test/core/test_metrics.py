@@ -20,6 +20,29 @@ def test_clusters_and_ecs_known_configuration():
     assert metrics.expected_cluster_size(pos, 1.0) == pytest.approx(15 / 7)
 
 
+def test_a_gathered_swarm_keeps_the_strict_threshold():
+    # 30 robots within 0.1 m take the single-linkage path; one robot exactly 1.0 m from the
+    # group's first is not in it, one 0.9 m beyond the group is
+    rng = np.random.default_rng(3)
+    pos = np.vstack([rng.uniform(0, 0.1, (30, 2)), [[-1.0, 0.0]], [[1.0, 0.05]]])
+    pos[0] = 0.0
+    assert metrics.cluster_sizes(pos, 1.0).tolist() == [31, 1]
+
+
+@pytest.mark.parametrize('spread', [0.3, 2.0, 8.0, 40.0])
+def test_both_cluster_paths_give_the_same_labels(spread):
+    # sparse and dense swarms, with stacked robots and chains near the threshold
+    rng = np.random.default_rng(int(spread * 10))
+    for _ in range(20):
+        pos = rng.uniform(0, spread, (int(rng.integers(3, 300)), 2))
+        pos[rng.integers(len(pos), size=5)] = pos[0]
+        pos = np.vstack([pos, pos[-1] + np.outer(np.arange(1, 6), [0.99, 0.0])])
+        radius = np.nextafter(1.0, 0.0)
+        by_pairs = metrics.labels_by_pairs(metrics.cKDTree(pos), radius)
+        np.testing.assert_array_equal(metrics.labels_by_linkage(pos, radius), by_pairs)
+        np.testing.assert_array_equal(metrics.cluster_labels(pos, 1.0), by_pairs)
+
+
 def test_ecs_is_one_for_a_scattered_swarm_and_n_for_one_cluster():
     grid = np.array([[x, y] for x in range(5) for y in range(5)], dtype=float) * 3.0
     assert metrics.expected_cluster_size(grid, 1.0) == 1.0
