@@ -315,8 +315,30 @@ def _reading(x, y, i, j, heading):
     sensing._GeometryReadings (angles.wrap of atan2 less the heading), the same bits."""
     ddx = x[j] - x[i]
     ddy = y[j] - y[i]
-    return (np.sqrt(ddx * ddx + ddy * ddy),
-            np.remainder(np.arctan2(ddy, ddx) - heading + np.pi, 2.0 * np.pi) - np.pi)
+    return np.sqrt(ddx * ddx + ddy * ddy), wrap(np.arctan2(ddy, ddx) - heading)
+
+
+@numba.njit(**JIT)
+def wrap(angle):
+    """
+    angles.wrap of one angle [rad], the same bits: np.remainder(angle + pi, 2 pi) - pi.
+
+    Within a turn of [0, 2 pi) the remainder is one subtraction or addition of 2 pi: fmod
+    is exact, and so is x - 2 pi for x in [2 pi, 4 pi) (Sterbenz's lemma); below 0 the
+    remainder adds 2 pi as this does. Zero, signed zeros and everything else take
+    np.remainder (numba's libm fmod, ~17 ns an angle, a third of a gathered swarm's readings).
+    """
+    x = angle + np.pi
+    turn = 2.0 * np.pi
+    if 0.0 < x < turn:
+        r = x
+    elif turn <= x < 2.0 * turn:
+        r = x - turn
+    elif -turn < x < 0.0:
+        r = x + turn
+    else:
+        r = np.remainder(x, turn)
+    return r - np.pi
 
 
 @numba.njit(**JIT)

@@ -134,3 +134,19 @@ def test_a_swarm_at_rest_is_not_searched_again():
         assert all(np.array_equal(a, b) for a, b in zip(got, fresh, strict=True))
         assert any(not np.array_equal(a, b) for a, b in zip(got, first, strict=True))
         model.sense(poses, payload, alive, 0.66)   # back at rest for the next change
+
+
+def test_the_compiled_wrap_has_the_bits_of_angles_wrap():
+    # every branch of the kernel's wrap (within a turn, a turn above, below 0) and its edges
+    from swarm_polar.core.angles import wrap
+    from swarm_polar.sim import _jit
+    turn = 2.0 * math.pi
+    edges = np.array([0.0, -0.0, math.pi, -math.pi, turn, -turn, 2 * turn, 3 * turn, -3 * turn,
+                      1e300, -1e300, math.inf, -math.inf, math.nan])
+    near = np.concatenate([edges, np.nextafter(edges, math.inf), np.nextafter(edges, -math.inf)])
+    rng = np.random.default_rng(0)
+    angles = np.concatenate([near, near - math.pi, rng.uniform(-4 * turn, 4 * turn, 200_000)])
+    compiled = np.array([_jit.wrap(a) for a in angles])
+    with np.errstate(invalid='ignore'):   # the remainder of an infinity is NaN
+        expected = wrap(angles)
+    np.testing.assert_array_equal(compiled.view(np.int64), expected.view(np.int64))
