@@ -44,7 +44,7 @@ from swarm_polar.nodes.rejections import Rejections
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
-from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+from swarm_polar.nodes.runtime import die_with_parent, keep_freed_memory, run_nodes
 from swarm_polar.recording import mcap_io
 from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
 
@@ -255,6 +255,7 @@ def main(argv=None):
                         help='more topics to record (glob patterns allowed)')
     args = parser.parse_args(remove_ros_args(argv)[1:])
     die_with_parent()
+    keep_freed_memory()
     nodes = []
 
     def build():

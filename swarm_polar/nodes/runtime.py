@@ -36,6 +36,24 @@ def die_with_parent():
         pass
 
 
+def keep_freed_memory(largest=32 * 2**20):
+    """
+    Let glibc's malloc keep freed blocks of up to `largest` bytes for reuse (the world's tables
+    and the metrics' distance matrices of every step) instead of unmapping them.
+
+    Otherwise each step maps them afresh and the kernel zeroes every page: at N = 1000 in a
+    gathered swarm ~6,400 page faults (25 MB) a step, 15-20 ms of the world's thread. The
+    process keeps its largest step's memory, which it needs again next step. (32 MB is glibc's
+    ceiling for M_MMAP_THRESHOLD on 64 bits.) No effect without glibc.
+    """
+    try:
+        libc = ctypes.CDLL('libc.so.6')
+        libc.mallopt(-3, largest)        # M_MMAP_THRESHOLD: larger blocks are still mapped
+        libc.mallopt(-1, 8 * largest)    # M_TRIM_THRESHOLD: free heap kept before trimming
+    except (OSError, AttributeError):    # pragma: no cover - not glibc
+        pass
+
+
 def catch_signals(patient=False):
     """
     SIGINT and SIGTERM append to the returned list instead of raising; a second one has its

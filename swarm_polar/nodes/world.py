@@ -53,7 +53,7 @@ from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.intruders import Intruders
 from swarm_polar.nodes.rejections import Rejections
-from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+from swarm_polar.nodes.runtime import die_with_parent, keep_freed_memory, run_nodes
 from swarm_polar.nodes.stepping import STRATEGIES
 from swarm_polar.sim import kernels
 from swarm_polar.sim.world import World
@@ -401,6 +401,7 @@ class WorldNode(Node):
 def main(args=None):
     """`world` executable."""
     die_with_parent()
+    keep_freed_memory()
     nodes = []
 
     def build():
