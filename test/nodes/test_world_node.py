@@ -387,3 +387,37 @@ def test_the_world_node_loads_every_kernel_it_steps_with_before_it_waits(ros_env
     found = json.loads(out.splitlines()[-1])
     assert found['before'] == found['after']
     assert sum(found['before'].values()) >= 5     # the kernels are there, loaded
+
+
+
+_STEPS = """
+import resource, sys
+import numpy as np
+from swarm_polar import graph
+from swarm_polar.core import behaviours
+from swarm_polar.core.params import SwarmParams
+from swarm_polar.nodes import wire
+from swarm_polar.nodes.runtime import keep_freed_memory
+from swarm_polar.nodes.world import rab_rows
+from swarm_polar.sim.world import World
+if sys.argv[1] == 'keep':
+    keep_freed_memory()
+world = World(SwarmParams(robots=1000, behaviour='aggregation'))
+world.poses[0, :, :2] = np.random.default_rng(0).uniform(45.0, 55.0, (1000, 2))   # gathered
+encoder = wire.table_encoder(graph.rab_columns(behaviours.get('aggregation')))
+def step():   # what the world's publish_sensing builds: 10^6 readings, their tables and bytes
+    return encoder.encode_split(*rab_rows(world.sense(), 0))
+step()
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(5):      # each step's tables are freed before the next step's
+    step()
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+def test_the_world_reuses_a_steps_freed_tables_instead_of_faulting_them_in_again():
+    faults = {how: int(subprocess.run([sys.executable, '-c', _STEPS, how], check=True,
+                                      capture_output=True, text=True).stdout)
+              for how in ('keep', 'default')}
+    assert faults['default'] > 5 * 3000   # most of a step's ~80 MB mapped and zeroed afresh
+    assert faults['keep'] < faults['default'] / 10
