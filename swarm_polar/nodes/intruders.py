@@ -41,6 +41,10 @@ class Intruders:
                                                               if with_payload else ())
         self.seen, self.tries = set(), {}
         self.found = []      # [{robot, topic, node, gid}], in the order they were found
+        # (name, namespace) of the world and of every robot node: the graph's ~1000 nodes at
+        # N = 1000 are looked up in a set (two rclpy calls and a regex each took 16 ms a scan)
+        self.swarm = {(node.get_name(), node.get_namespace())} | {
+            ('robot', '/' + graph.robot_name(i)) for i in range(robots)}
 
     def callbacks(self, i: int, topic: str) -> SubscriptionEventCallbacks:
         """Event callbacks of a world reader: an incompatible publisher, or a second matched
@@ -87,10 +91,7 @@ class Intruders:
 
     def swarm_node(self, name: str, namespace: str) -> bool:
         """Whether a node is the world itself or one of the run's robots."""
-        if (name, namespace) == (self.node.get_name(), self.node.get_namespace()):
-            return True
-        match = ROBOT_TOPIC.match(f'{namespace}/{name}')
-        return name == 'robot' and match is not None and int(match.group(1)) < self.robots
+        return (name, namespace) in self.swarm
 
     def scan(self) -> None:
         """Look at the robot topics that nodes outside the swarm publish (a timer calls this

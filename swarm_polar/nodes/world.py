@@ -111,6 +111,7 @@ class WorldNode(Node):
         self.expected = 0      # answers that complete the step
         self.last_heard = np.zeros(n)
         self.heard = np.zeros(n, dtype=bool)     # a command came since the run started
+        self.matched = np.zeros(n, dtype=bool)   # start-up: robots whose topics all matched
         self.rejections = Rejections(self.get_logger().warning)
         self.state = 'waiting'
         self.sent_at = 0.0
@@ -213,7 +214,9 @@ class WorldNode(Node):
 
     def try_start(self):
         """Start once every robot is connected, or at start_timeout with those that are."""
-        missing = [i for i in range(self.params.robots) if not self.connected(i)]
+        for i in np.flatnonzero(~self.matched):   # a robot once matched is not asked again
+            self.matched[i] = self.connected(i)
+        missing = np.flatnonzero(~self.matched).tolist()
         waited = time.monotonic() - self.started_at
         observers = self.poses_pub.get_subscription_count()
         wanted = self.world_params.observers

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from swarm_polar import guard
+from swarm_polar.nodes.intruders import Intruders
 
 from helpers import batch, kill_robots, reap, ROOT
 
@@ -113,3 +114,19 @@ def test_dds_profile_verb(tmp_path, argv):
     assert r.returncode == 0, r.stderr
     text = r.stdout if '--out' not in argv else (tmp_path / 'p.xml').read_text()
     assert text == guard.document(2)
+
+
+def test_the_scan_tells_the_swarms_own_nodes_from_foreign_ones():
+    class World:   # what Intruders asks of the world node
+        def get_name(self):
+            return 'world'
+
+        def get_namespace(self):
+            return '/'
+
+    intruders = Intruders(World(), robots=3, with_payload=False)
+    own = [('world', '/'), ('robot', '/robot_0'), ('robot', '/robot_2')]
+    foreign = [('robot', '/robot_3'), ('robot', '/robot_02'), ('talker', '/robot_1'),
+               ('world', '/robot_1'), ('robot', '/')]
+    assert [intruders.swarm_node(*n) for n in own] == [True] * 3
+    assert [intruders.swarm_node(*n) for n in foreign] == [False] * 5
