@@ -213,7 +213,9 @@ class WorldNode(Node):
         return ok
 
     def try_start(self):
-        """Start once every robot is connected, or at start_timeout with those that are."""
+        """Start once every robot is connected, or at start_timeout with those that are (a
+        robot matched once counts as connected: one that leaves before the start is failed
+        when it does not answer)."""
         for i in np.flatnonzero(~self.matched):   # a robot once matched is not asked again
             self.matched[i] = self.connected(i)
         missing = np.flatnonzero(~self.matched).tolist()

@@ -326,7 +326,8 @@ def wrap(angle):
     Within a turn of [0, 2 pi) the remainder is one subtraction or addition of 2 pi: fmod
     is exact, and so is x - 2 pi for x in [2 pi, 4 pi) (Sterbenz's lemma); below 0 the
     remainder adds 2 pi as this does. Zero, signed zeros and everything else take
-    np.remainder (numba's libm fmod, ~17 ns an angle, a third of a gathered swarm's readings).
+    np.remainder, whose fmod cost ~17 ns an angle (~17 ms of the world's step at 10^6
+    readings).
     """
     x = angle + np.pi
     turn = 2.0 * np.pi
