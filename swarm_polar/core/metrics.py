@@ -17,7 +17,7 @@ a scattered swarm, as the paper reports at the start.
 
 The components come from the graph of the pairs closer than T_close while few pairs are
 (cKDTree), and from single linkage (scipy's MST over all N^2 / 2 distances) once more than
-DENSE N^2 are, as in a gathered swarm: the sparse graph costs ~70 ns a pair, and a gathered
+DENSE N^2 are, as in a gathered swarm: the sparse graph costs ~140 ns a pair, and a gathered
 swarm of 1000 has 499,500 of them (~70 ms against ~10 ms). Both label the clusters in the order
 of their first robot, so the labels do not depend on the path.
 """

@@ -389,7 +389,6 @@ def test_the_world_node_loads_every_kernel_it_steps_with_before_it_waits(ros_env
     assert sum(found['before'].values()) >= 5     # the kernels are there, loaded
 
 
-
 _STEPS = """
 import resource, sys
 import numpy as np
