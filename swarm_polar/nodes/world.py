@@ -25,8 +25,9 @@ swarm/poses carries one (N, 3) table x, y, theta per step: the first is the init
 spawner's monitor, the recorder) before the first step, and never drops a message to them.
 swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected',
 'collision' (with bodies: the pairs that came into contact in a step), 'intruder' (a publisher
-on a robot's topic that is neither the robot nor the world: nodes/intruders.py) and 'finished'
-events;
+on a robot's topic that is neither the robot nor the world: nodes/intruders.py), 'stalled'
+(sending a robot its readings or a keepalive held the world up for more than SEND_STALL s)
+and 'finished' events;
 the node exits 0 after 'finished', once its observers acknowledged everything (at most
 LINGER_MAX s later; see linger_over).
 """
@@ -59,6 +60,7 @@ from swarm_polar.sim import kernels
 from swarm_polar.sim.world import World
 
 LINGER_MAX = 10.0   # s the world waits after the run for its subscribers' acknowledgements
+SEND_STALL = 0.1    # s: one robot's readings taking longer than this to send is reported
 NOW = Duration(seconds=0)
 
 
@@ -116,6 +118,7 @@ class WorldNode(Node):
         self.state = 'waiting'
         self.sent_at = 0.0
         self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
+        self.stalls = 0                  # steps whose sending stalled (report_stall)
         self.started_at = time.monotonic()
         self.run_started = None
         self.applied = np.zeros((n, 2))
@@ -313,14 +316,38 @@ class WorldNode(Node):
         compasses = self.compass_wire.encode_headings(self.poses[:, 2], stamp)
         tables = self.rab_wire.encode_split(rows, bounds)
         self.compass_sent = compasses
-        imu_pubs, rab_pubs = self.imu_pubs, self.rab_pubs
+        imu_pubs, rab_pubs, clock = self.imu_pubs, self.rab_pubs, time.monotonic
+        slowest, late = 0.0, -1
         for i in live:
+            began = clock()
             imu_pubs[i].publish(compasses[i])
             rab_pubs[i].publish(tables[i])
+            took = clock() - began
+            if took > slowest:
+                slowest, late = took, i
+        if slowest > SEND_STALL:
+            self.report_stall(late, slowest, 'readings')
 
     def resend_compass(self, i):
         """Send robot i its compass of the current step again (the lockstep keepalive)."""
+        began = time.monotonic()
         self.imu_pubs[i].publish(self.compass_sent[i])
+        took = time.monotonic() - began
+        if took > SEND_STALL:
+            self.report_stall(i, took, 'keepalive')
+
+    def report_stall(self, i, seconds, what):
+        """Sending robot i its `what` held the world's thread for `seconds`: Fast DDS waited
+        on a process (over shared memory, one stopped inside a send or receive holds the
+        port's lock). No keepalive went out meanwhile, so robots may have gone stale, and in
+        lockstep the stop of a robot whose readings were still to come can become its answer
+        (docs/ARCHITECTURE.md, "Known limit")."""
+        name = graph.robot_name(i)
+        self.stalls += 1
+        self.get_logger().warning(
+            f'step {self.step_index}: sending {name} its {what} took {seconds:.2f} s '
+            '(a process stopped or hung?); robots may have gone stale meanwhile')
+        self.event('stalled', robot=name, index=int(i), sent=what, seconds=seconds)
 
     def advance(self):
         """Step the world with the robots' commands, publish the new state, sense again."""
@@ -367,7 +394,7 @@ class WorldNode(Node):
         failed = [int(i) for i in np.flatnonzero(~self.alive)]
         self.event('finished', ok=ok, failed=failed, rejected=self.rejected,
                    rejected_by_cause=self.rejections.by_cause(),
-                   intruders=self.intruders.found,
+                   intruders=self.intruders.found, send_stalls=self.stalls,
                    wall_seconds=wall, final_postures=self.poses.tolist(),
                    **self.stepping.timing())
         rate = self.step_index / wall if wall > 0 else math.inf

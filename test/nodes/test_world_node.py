@@ -164,6 +164,51 @@ def test_world_marks_a_silent_robot_failed_and_finishes(ctx):
     assert world.state == 'finished' and not world.ok and world.step_index == 2
 
 
+class _HeldUp:
+    """A publisher whose sends of the given calls take `seconds` (a peer holding it up)."""
+
+    def __init__(self, publisher, calls, seconds):
+        self.publisher, self.calls, self.seconds, self.count = publisher, calls, seconds, 0
+
+    def publish(self, msg):
+        self.count += 1
+        if self.count in self.calls:
+            time.sleep(self.seconds)
+        self.publisher.publish(msg)
+
+    def __getattr__(self, name):
+        return getattr(self.publisher, name)
+
+
+def test_a_send_that_holds_the_world_up_is_reported_and_counted(ctx):
+    # Over shared memory a robot process stopped inside Fast DDS holds the world's send to it
+    # (docs/ARCHITECTURE.md): no keepalive goes out meanwhile, so the world says so.
+    fake = FakeRobot(ctx, [(0.1, 0.0)])
+    world = _world(ctx)
+    world.rab_pubs[0] = _HeldUp(world.rab_pubs[0], {3, 5}, 0.15)
+    assert _finish(ctx, world, fake) == [] and world.ok
+    stalled = [e for e in fake.events if e['event'] == 'stalled']
+    assert [(e['step'], e['robot'], e['sent']) for e in stalled] == [(2, 'robot_0', 'readings'),
+                                                                     (4, 'robot_0', 'readings')]
+    assert all(0.15 <= e['seconds'] < 1.0 for e in stalled)
+    [end] = [e for e in fake.events if e['event'] == 'finished']
+    assert end['send_stalls'] == 2
+
+
+def test_a_keepalive_that_holds_the_world_up_is_reported(ctx):
+    # Waiting for a slow robot, the world resends the others their compass (stepping.py):
+    # those sends are timed as well.
+    world = _world(ctx)
+    world.got_cmd[0] = True                       # robot 0 answered, the world waits on
+    world.compass_sent[0] = serialize_message(Imu())
+    world.imu_pubs[0] = _HeldUp(world.imu_pubs[0], {1}, 0.15)
+    world.sent_at = time.monotonic() - 0.5        # past KEEPALIVE, short of the deadline
+    world.stepping.on_timer(time.monotonic())
+    world.stepping.on_timer(time.monotonic())     # within KEEPALIVE of the last: no resend
+    assert world.imu_pubs[0].count == 1 and world.stalls == 1
+    world.destroy_node()
+
+
 def _finish(ctx, world, fake):
     """Spin the world and a FakeRobot until the world's 'finished' event; its 'failed' events."""
     ex = SingleThreadedExecutor(context=ctx)
