@@ -106,15 +106,34 @@ def test_a_run_whose_robots_all_died_ends_soon(ros_env):
 
 
 def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_env):
-    # SIGSTOP one robot process for longer than stale_after (not the deadline): the world
-    # waits for its robots. The others answered: the world's keepalive (their compass again)
-    # keeps their sensing fresh, so they publish no stop that could replace or become a
+    # SIGSTOP one robot process mid-run for longer than stale_after (not the deadline): the
+    # world waits for its robots. The others answered: the world's keepalive (their compass
+    # again) keeps their sensing fresh, so they publish no stop that could replace or become a
     # step's answer, and the resumed robots answer: the run still equals the batch engine's.
     # (The pause stays under 1 s, Fast DDS's shared-memory port health timeout: a longer stall
     # of a robot's own process can lose its readings until a reliable repair, and its stop
-    # then is its step's answer; docs/ARCHITECTURE.md.)
+    # then is its step's answer. A process stopped inside a shared-memory send or receive can
+    # also hold up the world's send to it, and with it every keepalive: the world reports that
+    # as a stall, in a few runs in a hundred here, and the test then runs once more;
+    # docs/ARCHITECTURE.md.)
     config = ROOT / 'config' / 'aggregation.yaml'
     options = ['--robots', '10', '--seed', '5', '--iterations', '600']
+    for _ in range(2):
+        lines, ros = _run_pausing_robots_4_to_6(tmp_path, ros_env, config, options)
+        if ros['send_stalls'] == 0:
+            break
+    assert ros['send_stalls'] == 0, 'the world was held up in two runs'
+    end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
+    assert not [line for line in lines[:end] if 'sensing stale' in line], lines[:end][-40:]
+    ref = batch(config, *options, json_path=tmp_path / 'batch.json')['runs'][0]
+    assert ros['failed'] == []
+    final, expected = np.array(ros['final_postures']), np.array(ref['final_postures'])
+    assert np.abs(final[:, :2] - expected[:, :2]).max() <= 1e-9
+
+
+def _run_pausing_robots_4_to_6(tmp_path, ros_env, config, options):
+    """A 3-process lockstep run whose process of robots 4-6 is stopped for 0.9 s after
+    ~0.3 s of stepping: its log lines and its summary's run."""
     out = tmp_path / 'ros.json'
     cmd = SPAWN + ['--params-file', str(config), '--with-world', '--processes', '3',
                    '--json', str(out), '--set', 'stale_after=0.4', *options]
@@ -126,6 +145,7 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
             lines.append(proc.stderr.readline())
             assert lines[-1], 'the run did not start'
         [victim] = [c for c in _descendants(proc) if '4-6' in ' '.join(c.cmdline())]
+        time.sleep(0.3)
         victim.suspend()
         time.sleep(0.9)
         victim.resume()
@@ -133,14 +153,7 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
     finally:
         reap(proc)
     assert proc.returncode == 0, err[-2000:]
-    lines += err.splitlines()
-    end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
-    assert not [line for line in lines[:end] if 'sensing stale' in line], lines[:end][-40:]
-    ros = json.loads(out.read_text())['runs'][0]
-    ref = batch(config, *options, json_path=tmp_path / 'batch.json')['runs'][0]
-    assert ros['failed'] == []
-    final, expected = np.array(ros['final_postures']), np.array(ref['final_postures'])
-    assert np.abs(final[:, :2] - expected[:, :2]).max() <= 1e-9
+    return lines + err.splitlines(), json.loads(out.read_text())['runs'][0]
 
 
 def test_robots_serve_a_world_that_was_restarted(tmp_path, ros_env):
