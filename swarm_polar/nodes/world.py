@@ -60,7 +60,7 @@ from swarm_polar.sim import kernels
 from swarm_polar.sim.world import World
 
 LINGER_MAX = 10.0   # s the world waits after the run for its subscribers' acknowledgements
-SEND_STALL = 0.1    # s: one robot's readings taking longer than this to send is reported
+SEND_STALL = 0.1    # s: sending a robot its readings or a keepalive for longer is reported
 NOW = Duration(seconds=0)
 
 
@@ -118,7 +118,7 @@ class WorldNode(Node):
         self.state = 'waiting'
         self.sent_at = 0.0
         self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
-        self.stalls = 0                  # steps whose sending stalled (report_stall)
+        self.stalls = 0                  # sends that held the world up (report_stall)
         self.started_at = time.monotonic()
         self.run_started = None
         self.applied = np.zeros((n, 2))
