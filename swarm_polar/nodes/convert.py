@@ -81,6 +81,23 @@ def compass_reading(imu):
             imu.header.stamp.nanosec)
 
 
+def _neighbour_arrays(r_rows, r_owner, per, g, m, p):
+    """The (G, M) range, bearing, valid and (G, M, P) payload arrays of the robot rows
+    (r_rows, in owner then table order; per: rows per owner, M the most)."""
+    if len(r_rows) == g * m:   # every robot sensed M others (a gathered swarm): no gaps
+        return (r_rows[:, 0].reshape(g, m).copy(), r_rows[:, 1].reshape(g, m).copy(),
+                np.ones((g, m), dtype=bool), r_rows[:, 3:3 + p].reshape(g, m, p).copy())
+    # where each row goes in the (G, M) arrays, flattened once for every column
+    at = r_owner * m + (np.arange(len(r_rows)) - (np.cumsum(per) - per)[r_owner])
+    range_, bearing = np.zeros((g, m)), np.zeros((g, m))
+    valid, payload = np.zeros((g, m), dtype=bool), np.zeros((g, m, p))
+    range_.ravel()[at], bearing.ravel()[at] = r_rows[:, 0], r_rows[:, 1]
+    valid.ravel()[at] = True
+    if p:
+        payload.reshape(g * m, p)[at] = r_rows[:, 3:3 + p]
+    return range_, bearing, valid, payload
+
+
 def observations(rabs, compasses, behaviour):
     """
     One Observation of G robots (each row only its own readings), padded to the most readings.
@@ -100,14 +117,7 @@ def observations(rabs, compasses, behaviour):
     r_rows, r_owner = (rows, owner) if robot.all() else (rows[robot], owner[robot])
     per = np.bincount(r_owner, minlength=g)
     m = max(1, int(per.max()) if g else 0)
-    # where each row goes in the (G, M) arrays, flattened once for every column
-    at = r_owner * m + (np.arange(len(r_rows)) - (np.cumsum(per) - per)[r_owner])
-    range_, bearing = np.zeros((g, m)), np.zeros((g, m))
-    valid, payload = np.zeros((g, m), dtype=bool), np.zeros((g, m, p))
-    range_.ravel()[at], bearing.ravel()[at] = r_rows[:, 0], r_rows[:, 1]
-    valid.ravel()[at] = True
-    if p:
-        payload.reshape(g * m, p)[at] = r_rows[:, 3:3 + p]
+    range_, bearing, valid, payload = _neighbour_arrays(r_rows, r_owner, per, g, m, p)
     # beacons: column 'landmark' is the index (truncated as int() does; others are ignored)
     b_rows, b_owner = rows[~robot], owner[~robot]
     j = np.trunc(b_rows[:, 2])

@@ -85,3 +85,21 @@ def test_partial_flush_and_a_robot_ahead():
     assert robots[0].replies[1][:2] == robots[0].replies[0][:2]
     assert convert.observations([first[0]], [first[1]], behaviours.get('aggregation')) \
         .neighbours.range.shape == (1, 4)
+
+
+@pytest.mark.parametrize('behaviour', ['aggregation', 'rendezvous', 'flocking'])
+def test_tables_of_equal_length_fill_the_arrays_as_ragged_ones_do(behaviour):
+    # Robots that all sense M others (a gathered swarm) take the rows as they are; with one
+    # robot that senses fewer, every row is placed one by one. The arrays must agree.
+    b = behaviours.get(behaviour)
+    g = np.random.default_rng(4)
+    equal = [readings(behaviour, g, 5) for _ in range(4)]
+    short = readings(behaviour, g, 2)
+    whole = convert.observations(*zip(*equal, strict=True), b)
+    ragged = convert.observations(*zip(*equal, short, strict=True), b)
+    for name in ('range', 'bearing', 'valid', 'payload'):
+        got, placed = getattr(whole.neighbours, name), getattr(ragged.neighbours, name)
+        assert got.flags.c_contiguous and got.dtype == placed.dtype
+        assert np.array_equal(got, placed[:4])
+    assert whole.neighbours.valid.all() and not ragged.neighbours.valid[4].all()
+    assert np.array_equal(whole.landmark_range, ragged.landmark_range[:4])
