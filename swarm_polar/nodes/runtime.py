@@ -3,6 +3,7 @@
 """Process plumbing shared by the node executables: executor choice, clean shutdown."""
 
 import ctypes
+import gc
 import signal
 import sys
 
@@ -79,6 +80,20 @@ def _guard(args, label):
         print(f'{label}: warning: foreign-traffic guard {shield}', file=sys.stderr)
 
 
+def _executor_for(nodes):
+    """
+    An executor spinning `nodes`, with every object built so far moved out of the garbage
+    collector's reach (`gc.freeze`): a process of 1000 robot nodes otherwise ran full
+    collections of 100-160 ms every 10-30 s of a run (finding nothing to free), each a step's
+    period lost; frozen, they took ~3 ms.
+    """
+    executor = make_executor()
+    for node in nodes:
+        executor.add_node(node)
+    gc.freeze()
+    return executor
+
+
 def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
               interrupted=0):
     """
@@ -113,9 +128,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
         print(f'{label}: error: {err}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    executor = make_executor()
-    for node in nodes:
-        executor.add_node(node)
+    executor = _executor_for(nodes)
     never = Future()
     try:
         while rclpy.ok() and not stop and not (until is not None and until()):
