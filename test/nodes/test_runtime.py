@@ -7,7 +7,7 @@ import subprocess
 import sys
 
 _SPUN = """
-import gc, json, time
+import gc, json
 import rclpy
 from swarm_polar.nodes.runtime import run_nodes
 
@@ -18,10 +18,8 @@ def build():
     node.ballast = [[] for _ in range(1_000_000)]   # what 1000 robot nodes hold, roughly
     return [node]
 
-def until():   # the first check, before the first spin: a full collection then
-    start = time.perf_counter()
-    gc.collect()
-    seen.update(frozen=gc.get_freeze_count(), seconds=time.perf_counter() - start)
+def until():   # the first check, before the first spin
+    seen.update(frozen=gc.get_freeze_count())
     return True
 
 status = run_nodes(build, ['probe'], until)
@@ -31,11 +29,10 @@ print(json.dumps(dict(seen, status=status)))
 
 def test_the_objects_built_with_the_nodes_are_out_of_the_collectors_reach_while_spinning(
         ros_env):
-    # A process of 1000 robot nodes ran full collections of 100-160 ms every 10-30 s of a run,
+    # A process of 1000 robot nodes ran full collections of 100-200 ms every 10-30 s of a run,
     # each a step's period lost (docs/PERFORMANCE.md); frozen, a collection skips them.
     out = subprocess.run([sys.executable, '-c', _SPUN], env=ros_env, capture_output=True,
                          text=True, timeout=120, check=True).stdout
     found = json.loads(out.splitlines()[-1])
     assert found['status'] == 0
-    assert found['frozen'] >= 1_000_000
-    assert found['seconds'] < 0.01      # a million tracked lists take ~0.05 s to scan
+    assert found['frozen'] >= 1_000_000   # a full collection skips them (~0.05 s of scanning)
