@@ -302,11 +302,21 @@ def neighbour_lists(x, y, theta, radius, cell, alive, grid):
         hi = bounds[i + 1]
         part = sensed[lo:hi]
         _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, part)
-        part.sort()                     # cell order -> index order
+        if not _ascending(part):        # cell order -> index order (one cell: it is)
+            part.sort()
         for t in range(lo, hi):
             owner[t] = i
             range_[t], bearing[t] = _reading(x, y, i, sensed[t], theta[i])
     return owner, sensed, range_, bearing
+
+
+@numba.njit(**JIT)
+def _ascending(values):
+    """Whether values (1-D) never decrease."""
+    for t in range(1, values.shape[0]):
+        if values[t] < values[t - 1]:
+            return False
+    return True
 
 
 @numba.njit(**JIT)

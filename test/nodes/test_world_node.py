@@ -38,16 +38,19 @@ def ctx(ros_env):
     rclpy.shutdown(context=context)
 
 
-@pytest.mark.parametrize('behaviour, robots, noisy', [
-    ('flocking', 60, False), ('flocking', 60, True), ('flocking', 450, False),
-    ('flocking', 450, True), ('aggregation', 450, False)])
-def test_rab_rows_hold_each_robots_readings_then_its_beacons(behaviour, robots, noisy):
+@pytest.mark.parametrize('behaviour, robots, noisy, workspace', [
+    ('flocking', 60, False, 80.0), ('flocking', 60, True, 80.0), ('flocking', 450, False, 80.0),
+    ('flocking', 450, True, 80.0), ('aggregation', 450, False, 80.0),
+    ('aggregation', 450, False, 3.0)])
+def test_rab_rows_hold_each_robots_readings_then_its_beacons(behaviour, robots, noisy,
+                                                              workspace):
     """The world's tables, robot by robot, from the full (B, N, M) reading arrays: the
     neighbours it senses in column order, then its beacons; dense pairs, (450 robots) the
     kernels' cell lists and (with noise) the tree's neighbour lists; nobody senses a failed
-    robot; aggregation has no beacons."""
+    robot; aggregation has no beacons. In a 3 m workspace the swarm is gathered: one cell,
+    whose robots the kernel lists in index order already."""
     extra = {'range_noise': 0.05, 'bearing_noise': 0.02, 'dropout': 0.2} if noisy else {}
-    p = SwarmParams(behaviour=behaviour, robots=robots, **extra)
+    p = SwarmParams(behaviour=behaviour, robots=robots, workspace=workspace, **extra)
     poses = scenarios.initial_postures(p, p.seed)[None]
     sensing = SensingModel(p, [p.seed], scenarios.landmarks(p, p.seed)[None])
     payload = np.random.default_rng(1).normal(size=(1, robots, 4))
