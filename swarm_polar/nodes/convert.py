@@ -81,13 +81,14 @@ def compass_reading(imu):
             imu.header.stamp.nanosec)
 
 
-def _neighbour_arrays(r_rows, r_owner, per, g, m, p):
+def _neighbour_arrays(r_rows, per, g, m, p):
     """The (G, M) range, bearing, valid and (G, M, P) payload arrays of the robot rows
     (r_rows, in owner then table order; per: rows per owner, M the most)."""
     if len(r_rows) == g * m:   # every robot sensed M others (a gathered swarm): no gaps
         return (r_rows[:, 0].reshape(g, m).copy(), r_rows[:, 1].reshape(g, m).copy(),
                 np.ones((g, m), dtype=bool), r_rows[:, 3:3 + p].reshape(g, m, p).copy())
     # where each row goes in the (G, M) arrays, flattened once for every column
+    r_owner = np.repeat(np.arange(g), per)
     at = r_owner * m + (np.arange(len(r_rows)) - (np.cumsum(per) - per)[r_owner])
     range_, bearing = np.zeros((g, m)), np.zeros((g, m))
     valid, payload = np.zeros((g, m), dtype=bool), np.zeros((g, m, p))
@@ -111,15 +112,18 @@ def observations(rabs, compasses, behaviour):
     """
     p, n_lm, g = len(behaviour.PAYLOAD), len(behaviour.LANDMARKS), len(rabs)
     rows = np.concatenate(rabs) if g else np.zeros((0, len(graph.RAB_COLUMNS) + p))
-    owner = np.repeat(np.arange(g), [len(rab) for rab in rabs])   # whose reading each row is
+    lengths = np.fromiter((len(rab) for rab in rabs), dtype=np.intp, count=g)
     robot = rows[:, 2] == graph.ROBOT
+    if robot.all():   # no beacon: each table's rows are its robot rows
+        r_rows, per, b_rows, b_owner = rows, lengths, rows[:0], np.zeros(0, dtype=np.intp)
+    else:
+        owner = np.repeat(np.arange(g), lengths)   # whose reading each row is
+        r_rows, per = rows[robot], np.bincount(owner[robot], minlength=g)
+        b_rows, b_owner = rows[~robot], owner[~robot]
     # neighbours: the k-th robot row of robot i goes to column k of row i, in table order
-    r_rows, r_owner = (rows, owner) if robot.all() else (rows[robot], owner[robot])
-    per = np.bincount(r_owner, minlength=g)
     m = max(1, int(per.max()) if g else 0)
-    range_, bearing, valid, payload = _neighbour_arrays(r_rows, r_owner, per, g, m, p)
+    range_, bearing, valid, payload = _neighbour_arrays(r_rows, per, g, m, p)
     # beacons: column 'landmark' is the index (truncated as int() does; others are ignored)
-    b_rows, b_owner = rows[~robot], owner[~robot]
     j = np.trunc(b_rows[:, 2])
     known = np.isfinite(j) & (j >= 0) & (j < n_lm)
     b_rows, b_owner, j = b_rows[known], b_owner[known], j[known].astype(int)
