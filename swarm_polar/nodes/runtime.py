@@ -84,8 +84,8 @@ def _executor_for(nodes):
     """
     An executor spinning `nodes`, with every object built so far moved out of the garbage
     collector's reach (`gc.freeze`): a process of 1000 robot nodes otherwise ran full
-    collections of 100-160 ms every 10-30 s of a run (finding nothing to free), each a step's
-    period lost; frozen, they took ~3 ms.
+    collections of 100-200 ms every 10-30 s of a run (finding nothing to free), each a step's
+    period lost; frozen, they took 2-10 ms.
     """
     executor = make_executor()
     for node in nodes:
