@@ -118,7 +118,7 @@ class WorldNode(Node):
         self.state = 'waiting'
         self.sent_at = 0.0
         self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
-        self.stalls = 0                  # sends that held the world up (report_stall)
+        self.stalls = 0                  # sends that held the world up (check_send)
         self.started_at = time.monotonic()
         self.run_started = None
         self.applied = np.zeros((n, 2))
@@ -325,23 +325,25 @@ class WorldNode(Node):
             took = clock() - began
             if took > slowest:
                 slowest, late = took, i
-        if slowest > SEND_STALL:
-            self.report_stall(late, slowest, 'readings')
+        self.check_send(late, slowest, 'readings')
 
     def resend_compass(self, i):
         """Send robot i its compass of the current step again (the lockstep keepalive)."""
         began = time.monotonic()
         self.imu_pubs[i].publish(self.compass_sent[i])
-        took = time.monotonic() - began
-        if took > SEND_STALL:
-            self.report_stall(i, took, 'keepalive')
+        self.check_send(i, time.monotonic() - began, 'keepalive')
 
-    def report_stall(self, i, seconds, what):
-        """Sending robot i its `what` held the world's thread for `seconds`: Fast DDS waited
-        on a process (over shared memory, one stopped inside a send or receive holds the
-        port's lock). No keepalive went out meanwhile, so robots may have gone stale, and in
-        lockstep the stop of a robot whose readings were still to come can become its answer
-        (docs/ARCHITECTURE.md, "Known limit")."""
+    def check_send(self, i, seconds, what):
+        """
+        Sending robot i its `what` held the world's thread for `seconds`: reported when that
+        is more than SEND_STALL. Fast DDS waited on a process there (over shared memory, one
+        stopped inside a send or receive holds the port's lock). No keepalive went out
+        meanwhile, so robots may have gone stale, and in lockstep the stop of a robot whose
+        readings were still to come can become its answer (docs/ARCHITECTURE.md, "Known
+        limit").
+        """
+        if seconds <= SEND_STALL:
+            return
         name = graph.robot_name(i)
         self.stalls += 1
         self.get_logger().warning(
