@@ -27,7 +27,7 @@ from scipy.cluster.hierarchy import fcluster, linkage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
-from scipy.spatial.distance import cdist, pdist
+from scipy.spatial.distance import cdist, pdist, squareform
 from numpy.typing import ArrayLike
 
 _BLOCK = 2048
@@ -65,13 +65,19 @@ def main_aggregate(avg_distances: ArrayLike) -> np.ndarray:
 
 def cluster_labels(positions: ArrayLike, t_close: float) -> np.ndarray:
     """Cluster label of each robot: connected components of dist < t_close (eq. 12)."""
-    positions = np.asarray(positions, dtype=float)
+    return _labels(np.asarray(positions, dtype=float), t_close)[0]
+
+
+def _labels(positions: np.ndarray, t_close: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """The cluster labels, and the condensed distances (pdist) when the dense path computed
+    them (else None), so that the distance sums can reuse them."""
     radius = np.nextafter(t_close, 0.0)  # both paths take <=; eq. 12 is strict
     tree = cKDTree(positions)
     n = len(positions)
     if n > 2 and tree.count_neighbors(tree, radius) - n > 2 * DENSE * n * n:  # ordered pairs
-        return labels_by_linkage(positions, radius)
-    return labels_by_pairs(tree, radius)
+        distances = pdist(positions)
+        return labels_by_linkage(positions, radius, distances), distances
+    return labels_by_pairs(tree, radius), None
 
 
 def labels_by_pairs(tree: cKDTree, radius: float) -> np.ndarray:
@@ -83,10 +89,13 @@ def labels_by_pairs(tree: cKDTree, radius: float) -> np.ndarray:
     return connected_components(graph, directed=False)[1]
 
 
-def labels_by_linkage(positions: np.ndarray, radius: float) -> np.ndarray:
+def labels_by_linkage(positions: np.ndarray, radius: float,
+                      distances: np.ndarray | None = None) -> np.ndarray:
     """The same components by single linkage cut at `radius` [m] (the clusters whose merge
-    distance is at most radius), renumbered in the order of their first robot."""
-    flat = fcluster(linkage(pdist(positions), 'single'), radius, criterion='distance')
+    distance is at most radius), renumbered in the order of their first robot. `distances`:
+    pdist(positions), if already computed."""
+    distances = pdist(positions) if distances is None else distances
+    flat = fcluster(linkage(distances, 'single'), radius, criterion='distance')
     _, first, inverse = np.unique(flat, return_index=True, return_inverse=True)
     return np.argsort(np.argsort(first))[inverse].astype(np.int32)
 
@@ -104,10 +113,21 @@ def expected_cluster_size(positions: ArrayLike, t_close: float) -> float:
 
 
 def aggregation_metrics(positions: ArrayLike, t_close: float) -> dict:
-    """Dict of the aggregation metrics of one swarm."""
-    avg = average_distances(positions)
-    sizes = cluster_sizes(positions, t_close)
+    """
+    Dict of the aggregation metrics of one swarm. A gathered swarm's N^2 distances are
+    computed once, for single linkage and the average distances alike: the rows of
+    squareform(pdist) hold the bits of cdist's (|a - b| and |b - a| are the same floats).
+    """
+    positions = np.asarray(positions, dtype=float)
     n = len(positions)
+    labels, distances = _labels(positions, t_close)
+    sizes = np.sort(np.bincount(labels))[::-1]
+    if n < 2:
+        avg = np.zeros(n)
+    elif distances is None:
+        avg = distance_sums(positions) / (n - 1)
+    else:
+        avg = squareform(distances).sum(axis=1) / (n - 1)
     return {
         'average_distance': float(avg.mean()),
         'main_aggregate_fraction': float(main_aggregate(avg).mean()),

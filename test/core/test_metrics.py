@@ -73,6 +73,20 @@ def test_distance_sums_blocked_equals_direct():
     assert d[i] == pytest.approx(np.linalg.norm(pos - pos[i], axis=1).sum(), rel=1e-12)
 
 
+@pytest.mark.parametrize('spread', [0.5, 50.0])     # gathered (single linkage), scattered
+def test_aggregation_metrics_equal_the_separate_metrics(spread):
+    pos = np.random.default_rng(1).uniform(0, spread, (300, 2))
+    dense = metrics._labels(pos, 1.0)[1] is not None
+    assert dense == (spread < 1.0)
+    avg = metrics.average_distances(pos)
+    sizes = metrics.cluster_sizes(pos, 1.0)
+    m = metrics.aggregation_metrics(pos, 1.0)
+    assert m['average_distance'] == float(avg.mean())          # the same bits
+    assert m['main_aggregate_fraction'] == float(metrics.main_aggregate(avg).mean())
+    assert m['td'] == -0.5 * float(avg.sum() * 299)
+    assert (m['largest_cluster'], m['clusters']) == (int(sizes[0]), len(sizes))
+
+
 def test_arrival_summary():
     s = metrics.arrival_summary([10.0, 12.0, 11.0], 12.0)
     assert s['first_arrival'] == 10.0 and s['arrival_spread'] == 2.0
