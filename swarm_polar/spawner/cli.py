@@ -168,7 +168,8 @@ def run(args):
     env, robot_env, own = dds.environments(os.environ, tmp.name, len(run_plan.groups),
                                            domain_id=args.domain_id,
                                            with_world=args.with_world,
-                                           robots=run_plan.params.robots, forked=fork)
+                                           robots=run_plan.params.robots, forked=fork,
+                                           behaviour=run_plan.params.behaviour)
     params_path = os.path.join(tmp.name, 'params.yaml')
     from swarm_polar.nodes.params import overrides_yaml
     with open(params_path, 'w') as stream:

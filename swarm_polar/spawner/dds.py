@@ -20,6 +20,13 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
   here, and participants beyond the first few never met the world over rmw's UDP), never for
   the monitor (it leaves no shared-memory files behind when the spawner exits without a DDS
   teardown, see processes.leave());
+- with shared memory, segments and port queues that hold SHM_STEPS steps of the world's
+  readings when every robot senses every other (`shared_memory_sizes`): a robot process that
+  falls behind a realtime world by a step or more then finds its readings still there. With
+  32 MB at N = 1000 (a gathered swarm's readings are 24 MB a step), the world's writes
+  recycled buffers not yet read, every lost sample waited for the reliable repair at the
+  writer's next heartbeat (3 s), and robots went stale or failed (docs/PERFORMANCE.md, "The
+  bound on N");
 - with shared memory (and for the monitor) 20 initial announcements 0.25 s apart instead of 5
   0.1 s apart: a participant that starts a second or two after another (the world after the
   monitor) otherwise met it only at its next periodic announcement, ~3 s later;
@@ -47,14 +54,18 @@ import random
 import sys
 import time
 
-from swarm_polar import guard
+from swarm_polar import graph, guard
+from swarm_polar.core import behaviours
 from swarm_polar.core.errors import SwarmPolarError
 
 MANY_PROCESSES = 16
 PEERS = 120            # participant ports announced to on 127.0.0.1
 INFRASTRUCTURE = 4     # participants before the robots': monitor, world, metrics (+ 1 spare)
-SHM_SEGMENT = 32 * 2 ** 20
-SHM_PORT_QUEUE = 8192
+SHM_SEGMENT = 32 * 2 ** 20   # bytes: a participant's shared-memory segment at least
+SHM_PORT_QUEUE = 8192        # messages a participant's shared-memory port queues at least
+SHM_STEPS = 5                # steps of a whole swarm's readings the segments and queues hold
+SHM_SEGMENT_MAX = 2 ** 31    # bytes (Fast DDS takes a 32-bit size)
+READING_OVERHEAD = 1024      # bytes of a rab message beyond its rows (headers, labels), and imu
 ANNOUNCEMENTS = (20, 250_000_000)   # initial announcements: count, period [ns]
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
 TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
@@ -124,7 +135,24 @@ def robot_peers(domain: int, processes: int) -> list[int]:
     return [participant_port(domain, k) for k in ids]
 
 
-def localhost_profile(shared_memory, announce, robots=0, ports=None):
+def shared_memory_sizes(robots: int, columns: int, free: int | None = None) -> tuple[int, int]:
+    """
+    A participant's shared-memory segment [bytes] and port queue [messages]: SHM_STEPS steps of
+    the world's readings when each of `robots` robots senses every other (N (N - 1) rows of
+    `columns` float64s, and each robot's imu), at least SHM_SEGMENT and SHM_PORT_QUEUE.
+    The segment's growth is capped at a quarter of `free` (/dev/shm's free bytes when None):
+    a segment takes memory only as it is written, which is the world's (the robots' commands
+    are small), but not beyond what /dev/shm holds.
+    """
+    if free is None:
+        stat = os.statvfs('/dev/shm') if os.path.isdir('/dev/shm') else None
+        free = stat.f_bavail * stat.f_frsize if stat else SHM_SEGMENT
+    step = robots * (max(robots - 1, 0) * 8 * columns + 2 * READING_OVERHEAD)
+    segment = max(SHM_SEGMENT, min(SHM_STEPS * step, free // 4, SHM_SEGMENT_MAX))
+    return segment, max(SHM_PORT_QUEUE, SHM_STEPS * 3 * robots)   # rab, imu and acks a robot
+
+
+def localhost_profile(shared_memory, announce, robots=0, ports=None, columns=3):
     """
     The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, announcing
     to the first PEERS participant ports or to the given `ports`, shared memory if asked, the
@@ -132,13 +160,14 @@ def localhost_profile(shared_memory, announce, robots=0, ports=None):
     foreign-traffic guard's entries for the run's robots (swarm_polar/guard.py).
     """
     count, period = ANNOUNCEMENTS
+    segment, port_queue = shared_memory_sizes(robots, columns)
     locators = (''.join(_PEER.format(port=f'<port>{p}</port>') for p in ports)
                 if ports is not None else _PEER.format(port=''))
     return _PROFILE.format(
         peers=PEERS, locators=locators,
         guard=guard.entries(robots, heartbeat=None) if robots else '',
         buffer=guard.SOCKET_BUFFER,
-        shm_descriptor=_SHM_DESCRIPTOR.format(segment=SHM_SEGMENT, port_queue=SHM_PORT_QUEUE)
+        shm_descriptor=_SHM_DESCRIPTOR.format(segment=segment, port_queue=port_queue)
         if shared_memory else '',
         shm_transport='\n          <transport_id>swarm_polar_shm</transport_id>'
         if shared_memory else '',
@@ -146,7 +175,8 @@ def localhost_profile(shared_memory, announce, robots=0, ports=None):
         writers=guard.swarm_writers(guard.HEARTBEAT))
 
 
-def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=None):
+def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=None,
+                          columns=3):
     """
     Give env's participants localhost_profile() (written to path), if its discovery range is
     LOCALHOST, the user chose no transports of their own and no discovery beyond the host
@@ -157,14 +187,14 @@ def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=No
             or any(env.get(k) for k in OFF_HOST):
         return False
     with open(path, 'w') as stream:
-        stream.write(localhost_profile(shared_memory, announce, robots, ports))
+        stream.write(localhost_profile(shared_memory, announce, robots, ports, columns))
     env[PROFILES_ENV] = path
     env[RANGE_ENV] = 'SYSTEM_DEFAULT'
     return True
 
 
 def environments(base, tmp, processes, domain_id=None, with_world=False, robots=0,
-                 forked=False):
+                 forked=False, behaviour='aggregation'):
     """
     The environment of the children and the spawner's own (its monitor).
 
@@ -174,6 +204,7 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
     :param domain_id: --domain-id, or None: $ROS_DOMAIN_ID, else a run-specific one if the
         spawner starts the world
     :param robots: the run's N (the guard's entries in the children's profile)
+    :param behaviour: the run's behaviour (its rab table's columns size the shared memory)
     :param forked: the robot groups are forked (processes.forked): they get a profile of
         their own, announcing themselves to all but one another
     :returns: (children's env, the robot processes' env, the spawner's own variables to set)
@@ -191,7 +222,8 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
     few = processes <= MANY_PROCESSES
     robot_env = dict(env)
     use_localhost_profile(env, os.path.join(tmp, 'fastdds_children.xml'),
-                          shared_memory=few, announce=few, robots=robots)
+                          shared_memory=few, announce=few, robots=robots,
+                          columns=len(graph.rab_columns(behaviours.get(behaviour))))
     ports = robot_peers(int(env.get('ROS_DOMAIN_ID') or 0), processes)
     if not (forked and use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robots.xml'),
                                              shared_memory=False, announce=False,

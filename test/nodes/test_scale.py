@@ -3,15 +3,22 @@
 """
 Large swarms through real nodes (issue: 1000 robots and the bound on N): 300 robots in three
 processes equal the batch engine bit for bit; 1000 robots run in realtime mode and their
-recording holds every step. The speeds are measured in benchmarks/bench_ros.py, not here.
+recording holds every step; a robot process that falls steps behind a realtime world of 1000
+gathered robots loses none of its readings. The speeds are measured in benchmarks/bench_ros.py,
+not here.
 """
 
 import collections
+import json
+import subprocess
+import sys
+import time
 
 import numpy as np
+import psutil
 from mcap.reader import make_reader
 
-from helpers import batch, ROOT, spawn
+from helpers import batch, reap, ROOT, spawn
 
 CONFIG = ROOT / 'config' / 'aggregation.yaml'
 
@@ -52,3 +59,46 @@ def test_1000_robots_in_realtime_are_recorded_every_step(tmp_path, ros_env):
     for topic in ('/clock', '/swarm/poses', '/swarm/metrics', '/tf'):
         assert counts[topic] == steps + 1, (topic, counts)
     assert counts['/swarm/commands'] == steps
+
+
+def test_a_robot_process_steps_behind_a_realtime_world_loses_no_readings(tmp_path, ros_env):
+    # 1000 robots gathered in 3 m, so that each senses the 999 others (24 MB of readings a
+    # step), in one robot process, realtime. The process is stopped for 0.5 s (2-3 steps): the
+    # world's readings of those steps must still be in shared memory when it resumes
+    # (spawner/dds.py, shared_memory_sizes), so that its robots catch up at once. With 32 MB
+    # segments the world's writes recycled buffers not yet read, and each lost sample waited
+    # for a reliable repair at the writer's next heartbeat (up to 3 s): robots went stale
+    # (older than stale_after = 1 s at two checks 0.25 s apart, so after 1.25 s at least), and
+    # in a measured run with a 0.6 s pause 275 were failed (deadline 5 s). Measured with the
+    # sized segments and a 0.6 s pause: each robot's readings paused once, for 0.83-1.07 s.
+    grid = np.stack(np.meshgrid(np.arange(32), np.arange(32)), axis=-1).reshape(-1, 2)[:1000]
+    initial = tmp_path / 'gathered.csv'
+    np.savetxt(initial, np.column_stack([40.0 + 0.1 * grid, np.zeros(1000)]), delimiter=',',
+               header='x,y,theta', comments='')
+    out = tmp_path / 'ros.json'
+    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
+           str(CONFIG), '--with-world', '--robots', '1000', '--processes', '1', '--initial',
+           str(initial), '--iterations', '60', '--set', 'mode=realtime', '--set',
+           'stale_after=1.0', '--set', 'start_timeout=300', '--json', str(out)]
+    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        lines = []
+        while not lines or 'spawn_swarm: all robots connected' not in lines[-1]:
+            lines.append(proc.stderr.readline())
+            assert lines[-1], 'the run did not start'
+        [robots] = [c for c in psutil.Process(proc.pid).children(recursive=True)
+                    if 'robot_group' in ' '.join(c.cmdline())]
+        time.sleep(5.0)
+        robots.suspend()
+        time.sleep(0.5)
+        robots.resume()
+        _, err = proc.communicate(timeout=300)
+    finally:
+        reap(proc)
+    assert proc.returncode == 0, err[-2000:]
+    run = json.loads(out.read_text())['runs'][0]
+    assert run['steps'] == 60 and run['failed'] == [], len(run['failed'])
+    lines += err.splitlines()
+    end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
+    assert not [line for line in lines[:end] if 'sensing stale' in line], lines[:end][-20:]

@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """
 The spawner's Fast DDS profile: what LOCALHOST does (meets LOCALHOST nodes), shared memory
-only when asked, no lost datagrams, quick discovery of a late participant, prompt
-acknowledgements on the swarm topics.
+only when asked and sized for the swarm's readings, no lost datagrams, quick discovery of a
+late participant, prompt acknowledgements on the swarm topics.
 """
 
 import pathlib
@@ -13,6 +13,7 @@ import xml.etree.ElementTree as ElementTree
 
 from helpers import reap, ROOT, spawn
 from swarm_polar import graph, guard
+from swarm_polar.spawner import dds
 from swarm_polar.spawner.dds import localhost_profile, PROFILES_ENV, use_localhost_profile
 
 # Publishes a few messages once matched, reports whether it maps a Fast DDS shared-memory segment.
@@ -52,6 +53,35 @@ def _profiled(ros_env, tmp_path, name, shared_memory, announce=True):
     env = dict(ros_env, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
     assert use_localhost_profile(env, str(tmp_path / name), shared_memory, announce)
     return env
+
+
+def _shared_memory(profile):
+    """(segment_size, port_queue_capacity) of a profile's shared-memory transport."""
+    space = {'d': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    shm = ElementTree.fromstring(profile).find('.//d:transport_descriptor[d:type="SHM"]', space)
+    return (int(shm.find('d:segment_size', space).text),
+            int(shm.find('d:port_queue_capacity', space).text))
+
+
+def test_shared_memory_holds_steps_of_a_whole_swarms_readings(tmp_path):
+    # A robot process behind a realtime world by a few steps must find their readings still
+    # in the segment (test_scale.py runs it at N = 1000). Small swarms keep the least sizes.
+    roomy = 2 ** 40
+    assert dds.shared_memory_sizes(100, 3, roomy) == (dds.SHM_SEGMENT, dds.SHM_PORT_QUEUE)
+    segment, queue = dds.shared_memory_sizes(1000, 3, roomy)
+    assert segment >= dds.SHM_STEPS * 1000 * 999 * 3 * 8 and queue >= dds.SHM_STEPS * 2 * 1000
+    assert dds.shared_memory_sizes(1000, 7, roomy)[0] > segment   # flocking's payload columns
+    # never beyond a quarter of /dev/shm's free space, nor below the least, nor past 2 GB
+    assert dds.shared_memory_sizes(1000, 3, 400 * 2 ** 20)[0] == 100 * 2 ** 20
+    assert dds.shared_memory_sizes(1000, 3, 64 * 2 ** 20)[0] == dds.SHM_SEGMENT
+    assert dds.shared_memory_sizes(10 ** 5, 7, 2 ** 50)[0] == dds.SHM_SEGMENT_MAX
+    # the spawner's children get them, with the behaviour's columns
+    env, _, _ = dds.environments({}, str(tmp_path), 1, with_world=True, robots=1000,
+                                 behaviour='flocking')
+    profile = pathlib.Path(env[PROFILES_ENV]).read_text()
+    assert _shared_memory(profile) == dds.shared_memory_sizes(1000, 7)
+    assert _shared_memory(localhost_profile(True, True)) == (dds.SHM_SEGMENT,
+                                                             dds.SHM_PORT_QUEUE)
 
 
 def test_only_a_localhost_range_without_user_transports_is_changed(tmp_path):
