@@ -81,6 +81,35 @@ def spawn(env, *args, timeout=180, json_path=None):
     return r, doc
 
 
+def run_pausing(env, args, match, after, pause, json_path, timeout=300):
+    """
+    Run scripts/spawn_swarm.py with `args` and --json json_path; `after` s after "all robots
+    connected", stop the robot process whose command line holds `match` for `pause` s.
+    Returns (return code, the spawner's stderr lines, the summary's run).
+    """
+    import psutil
+    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), *args,
+           '--json', str(json_path)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            text=True)
+    try:
+        lines = []
+        while not lines or 'spawn_swarm: all robots connected' not in lines[-1]:
+            lines.append(proc.stderr.readline())
+            assert lines[-1], 'the run did not start'
+        [victim] = [c for c in psutil.Process(proc.pid).children(recursive=True)
+                    if match in ' '.join(c.cmdline())]
+        time.sleep(after)
+        victim.suspend()
+        time.sleep(pause)
+        victim.resume()
+        _, err = proc.communicate(timeout=timeout)
+    finally:
+        reap(proc)
+    assert proc.returncode == 0, err[-2000:]
+    return lines + err.splitlines(), json.loads(pathlib.Path(json_path).read_text())['runs'][0]
+
+
 def batch(config, *args, json_path):
     """Run swarm-polar sim with the same options; returns its summary."""
     cmd = [sys.executable, '-m', 'swarm_polar', 'sim', '--config', str(config), *args,

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import psutil
 import pytest
-from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, spawn
+from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, run_pausing, spawn
 from helpers import zombie_segments
 
 from swarm_polar.core import metrics
@@ -134,26 +134,9 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
 def _run_pausing_robots_4_to_6(tmp_path, ros_env, config, options):
     """A 3-process lockstep run whose process of robots 4-6 is stopped for 0.9 s after
     ~0.3 s of stepping: its log lines and its summary's run."""
-    out = tmp_path / 'ros.json'
-    cmd = SPAWN + ['--params-file', str(config), '--with-world', '--processes', '3',
-                   '--json', str(out), '--set', 'stale_after=0.4', *options]
-    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
-    try:
-        lines = []
-        while not lines or 'spawn_swarm: all robots connected' not in lines[-1]:
-            lines.append(proc.stderr.readline())
-            assert lines[-1], 'the run did not start'
-        [victim] = [c for c in _descendants(proc) if '4-6' in ' '.join(c.cmdline())]
-        time.sleep(0.3)
-        victim.suspend()
-        time.sleep(0.9)
-        victim.resume()
-        _, err = proc.communicate(timeout=120)
-    finally:
-        reap(proc)
-    assert proc.returncode == 0, err[-2000:]
-    return lines + err.splitlines(), json.loads(out.read_text())['runs'][0]
+    args = ['--params-file', str(config), '--with-world', '--processes', '3',
+            '--set', 'stale_after=0.4', *options]
+    return run_pausing(ros_env, args, '4-6', 0.3, 0.9, tmp_path / 'ros.json', timeout=120)
 
 
 def test_robots_serve_a_world_that_was_restarted(tmp_path, ros_env):

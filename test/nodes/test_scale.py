@@ -9,16 +9,11 @@ not here.
 """
 
 import collections
-import json
-import subprocess
-import sys
-import time
 
 import numpy as np
-import psutil
 from mcap.reader import make_reader
 
-from helpers import batch, reap, ROOT, spawn
+from helpers import batch, ROOT, run_pausing, spawn
 
 CONFIG = ROOT / 'config' / 'aggregation.yaml'
 
@@ -75,30 +70,10 @@ def test_a_robot_process_steps_behind_a_realtime_world_loses_no_readings(tmp_pat
     initial = tmp_path / 'gathered.csv'
     np.savetxt(initial, np.column_stack([40.0 + 0.1 * grid, np.zeros(1000)]), delimiter=',',
                header='x,y,theta', comments='')
-    out = tmp_path / 'ros.json'
-    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), '--params-file',
-           str(CONFIG), '--with-world', '--robots', '1000', '--processes', '1', '--initial',
-           str(initial), '--iterations', '60', '--set', 'mode=realtime', '--set',
-           'stale_after=1.0', '--set', 'start_timeout=300', '--json', str(out)]
-    proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE, text=True)
-    try:
-        lines = []
-        while not lines or 'spawn_swarm: all robots connected' not in lines[-1]:
-            lines.append(proc.stderr.readline())
-            assert lines[-1], 'the run did not start'
-        [robots] = [c for c in psutil.Process(proc.pid).children(recursive=True)
-                    if 'robot_group' in ' '.join(c.cmdline())]
-        time.sleep(5.0)
-        robots.suspend()
-        time.sleep(0.5)
-        robots.resume()
-        _, err = proc.communicate(timeout=300)
-    finally:
-        reap(proc)
-    assert proc.returncode == 0, err[-2000:]
-    run = json.loads(out.read_text())['runs'][0]
+    args = ['--params-file', str(CONFIG), '--with-world', '--robots', '1000', '--processes',
+            '1', '--initial', str(initial), '--iterations', '60', '--set', 'mode=realtime',
+            '--set', 'stale_after=1.0', '--set', 'start_timeout=300']
+    lines, run = run_pausing(ros_env, args, 'robot_group', 5.0, 0.5, tmp_path / 'ros.json')
     assert run['steps'] == 60 and run['failed'] == [], len(run['failed'])
-    lines += err.splitlines()
     end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
     assert not [line for line in lines[:end] if 'sensing stale' in line], lines[:end][-20:]
