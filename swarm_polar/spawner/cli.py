@@ -184,7 +184,7 @@ def run(args):
     from swarm_polar.nodes.monitor import Monitor
 
     swarm = Swarm(env, params_path, run_plan.groups, args.with_world, lean=run_plan.lean,
-                  metrics=run_plan.metrics, robot_env=robot_env if fork else None)
+                  metrics=run_plan.metrics, robot_env=robot_env, fork=fork)
     monitor = Monitor(run_plan.params, say, progress=not args.quiet, view=args.view,
                       poses=args.with_world)
     if monitor.view is not None and monitor.view.url is not None:

@@ -20,13 +20,15 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
   here, and participants beyond the first few never met the world over rmw's UDP), never for
   the monitor (it leaves no shared-memory files behind when the spawner exits without a DDS
   teardown, see processes.leave());
-- with shared memory, segments and port queues that hold SHM_STEPS steps of the world's
-  readings when every robot senses every other (`shared_memory_sizes`): a robot process that
-  falls behind a realtime world by a step or more then finds its readings still there. With
-  32 MB at N = 1000 (a gathered swarm's readings are 24 MB a step), the world's writes
-  recycled buffers not yet read, every lost sample waited for the reliable repair at the
-  writer's next heartbeat (3 s), and robots went stale or failed (docs/PERFORMANCE.md, "The
-  bound on N");
+- with shared memory, port queues, and the world's (and metrics node's) segment, that hold
+  SHM_STEPS steps of the world's readings when every robot senses every other
+  (`shared_memory_sizes`): a robot process that falls behind a realtime world by a step or
+  more then finds its readings still there. With 32 MB at N = 1000 (a gathered swarm's
+  readings are 24 MB a step), the world's writes recycled buffers not yet read, every lost
+  sample waited for the reliable repair at the writer's next heartbeat (3 s), and robots went
+  stale or failed (docs/PERFORMANCE.md, "The bound on N"). Fast DDS takes a segment's memory
+  in /dev/shm whole when it creates it, so the robot processes, which send only commands,
+  keep SHM_SEGMENT (their own profile, `fastdds_robot_groups.xml`);
 - with shared memory (and for the monitor) 20 initial announcements 0.25 s apart instead of 5
   0.1 s apart: a participant that starts a second or two after another (the world after the
   monitor) otherwise met it only at its next periodic announcement, ~3 s later;
@@ -137,12 +139,11 @@ def robot_peers(domain: int, processes: int) -> list[int]:
 
 def shared_memory_sizes(robots: int, columns: int, free: int | None = None) -> tuple[int, int]:
     """
-    A participant's shared-memory segment [bytes] and port queue [messages]: SHM_STEPS steps of
-    the world's readings when each of `robots` robots senses every other (N (N - 1) rows of
-    `columns` float64s, and each robot's imu), at least SHM_SEGMENT and SHM_PORT_QUEUE.
-    The segment's growth is capped at a quarter of `free` (/dev/shm's free bytes when None):
-    a segment takes memory only as it is written, which is the world's (the robots' commands
-    are small), but not beyond what /dev/shm holds.
+    The world's shared-memory segment [bytes] and a participant's port queue [messages]:
+    SHM_STEPS steps of the world's readings when each of `robots` robots senses every other
+    (N (N - 1) rows of `columns` float64s, and each robot's imu), at least SHM_SEGMENT and
+    SHM_PORT_QUEUE. The segment's growth is capped at a quarter of `free` (/dev/shm's free
+    bytes when None): Fast DDS takes all of it in /dev/shm when it creates it.
     """
     if free is None:
         stat = os.statvfs('/dev/shm') if os.path.isdir('/dev/shm') else None
@@ -152,15 +153,17 @@ def shared_memory_sizes(robots: int, columns: int, free: int | None = None) -> t
     return segment, max(SHM_PORT_QUEUE, SHM_STEPS * 3 * robots)   # rab, imu and acks a robot
 
 
-def localhost_profile(shared_memory, announce, robots=0, ports=None, columns=3):
+def localhost_profile(shared_memory, announce, robots=0, ports=None, columns=3, world=True):
     """
     The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, announcing
-    to the first PEERS participant ports or to the given `ports`, shared memory if asked, the
-    longer initial announcements if asked, the swarm writers' heartbeat, and the
-    foreign-traffic guard's entries for the run's robots (swarm_polar/guard.py).
+    to the first PEERS participant ports or to the given `ports`, shared memory if asked (the
+    readings' segment if for the `world`, else SHM_SEGMENT), the longer initial announcements
+    if asked, the swarm writers' heartbeat, and the foreign-traffic guard's entries for the
+    run's robots (swarm_polar/guard.py).
     """
     count, period = ANNOUNCEMENTS
-    segment, port_queue = shared_memory_sizes(robots, columns)
+    segment, port_queue = shared_memory_sizes(robots, columns) if shared_memory else (0, 0)
+    segment = segment if world else SHM_SEGMENT
     locators = (''.join(_PEER.format(port=f'<port>{p}</port>') for p in ports)
                 if ports is not None else _PEER.format(port=''))
     return _PROFILE.format(
@@ -176,7 +179,7 @@ def localhost_profile(shared_memory, announce, robots=0, ports=None, columns=3):
 
 
 def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=None,
-                          columns=3):
+                          columns=3, world=True):
     """
     Give env's participants localhost_profile() (written to path), if its discovery range is
     LOCALHOST, the user chose no transports of their own and no discovery beyond the host
@@ -187,7 +190,7 @@ def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=No
             or any(env.get(k) for k in OFF_HOST):
         return False
     with open(path, 'w') as stream:
-        stream.write(localhost_profile(shared_memory, announce, robots, ports, columns))
+        stream.write(localhost_profile(shared_memory, announce, robots, ports, columns, world))
     env[PROFILES_ENV] = path
     env[RANGE_ENV] = 'SYSTEM_DEFAULT'
     return True
@@ -205,8 +208,9 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
         spawner starts the world
     :param robots: the run's N (the guard's entries in the children's profile)
     :param behaviour: the run's behaviour (its rab table's columns size the shared memory)
-    :param forked: the robot groups are forked (processes.forked): they get a profile of
-        their own, announcing themselves to all but one another
+    :param forked: the robot groups are forked (processes.forked): their profile has them
+        announce themselves to all but one another (else it is the children's, with the
+        least shared-memory segment)
     :returns: (children's env, the robot processes' env, the spawner's own variables to set)
     """
     env = dict(base)
@@ -221,14 +225,19 @@ def environments(base, tmp, processes, domain_id=None, with_world=False, robots=
            if k in env}
     few = processes <= MANY_PROCESSES
     robot_env = dict(env)
+    columns = len(graph.rab_columns(behaviours.get(behaviour)))
     use_localhost_profile(env, os.path.join(tmp, 'fastdds_children.xml'),
-                          shared_memory=few, announce=few, robots=robots,
-                          columns=len(graph.rab_columns(behaviours.get(behaviour))))
+                          shared_memory=few, announce=few, robots=robots, columns=columns)
     ports = robot_peers(int(env.get('ROS_DOMAIN_ID') or 0), processes)
-    if not (forked and use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robots.xml'),
-                                             shared_memory=False, announce=False,
-                                             robots=robots, ports=ports)):
-        robot_env = env
+    if forked:
+        mine = use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robots.xml'),
+                                     shared_memory=False, announce=False, robots=robots,
+                                     ports=ports)
+    else:
+        mine = use_localhost_profile(robot_env, os.path.join(tmp, 'fastdds_robot_groups.xml'),
+                                     shared_memory=few, announce=few, robots=robots,
+                                     columns=columns, world=False)
+    robot_env = robot_env if mine else env
     # The monitor's own participant: UDP only, so that it leaves no shared-memory files
     # behind when the spawner exits without a DDS teardown (see processes.leave()).
     if not use_localhost_profile(own, os.path.join(tmp, 'fastdds_monitor.xml'),

@@ -119,10 +119,11 @@ class Swarm:
     """The child processes of one run."""
 
     def __init__(self, env, params_path, groups, with_world, lean, metrics=None,
-                 robot_env=None):
+                 robot_env=None, fork=False):
         """
-        :param robot_env: the robot groups' environment if they are to be forked by a fork
-            server (`forked`), else None: one process started per group
+        :param robot_env: the robot groups' environment (None: env)
+        :param fork: the groups are forked by a fork server (`forked`), else one process is
+            started per group
         """
         self.env = env
         self.children = []   # (label, Popen or Forked)
@@ -133,7 +134,8 @@ class Swarm:
             self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *metrics, *ros])
         if with_world:
             self.start('world', ['-m', 'swarm_polar.nodes.world', *ros])
-        if robot_env is not None and groups:
+        robot_env = env if robot_env is None else robot_env
+        if fork and groups:
             self.forks = ForkServer(robot_env, groups, lean, ros)
             self.children.append(('robot fork server', self.forks.proc))
             self.children += [(f'robots {text}', h) for text, h in self.forks.groups.items()]
@@ -141,13 +143,15 @@ class Swarm:
         for group in groups:
             cmd = ['-m', 'swarm_polar.nodes.robot_group',
                    '--indices', indices_text(group), *(['--lean'] if lean else []), *ros]
-            self.start(f'robots {indices_text(group)}', cmd)
+            self.start(f'robots {indices_text(group)}', cmd, robot_env)
         if metrics is not None and not recording:   # it only publishes: joins when it is up
             self.start('metrics', ['-m', 'swarm_polar.nodes.metrics', *metrics, *ros])
 
-    def start(self, label, args):
-        """Start one child in its own session (Ctrl-C reaches only the spawner)."""
-        proc = subprocess.Popen([sys.executable, *args], env=self.env, start_new_session=True)
+    def start(self, label, args, env=None):
+        """Start one child in its own session (Ctrl-C reaches only the spawner), with env (None:
+        the children's)."""
+        proc = subprocess.Popen([sys.executable, *args], env=self.env if env is None else env,
+                                start_new_session=True)
         self.children.append((label, proc))
 
     @property

@@ -75,11 +75,14 @@ def test_shared_memory_holds_steps_of_a_whole_swarms_readings(tmp_path):
     assert dds.shared_memory_sizes(1000, 3, 400 * 2 ** 20)[0] == 100 * 2 ** 20
     assert dds.shared_memory_sizes(1000, 3, 64 * 2 ** 20)[0] == dds.SHM_SEGMENT
     assert dds.shared_memory_sizes(10 ** 5, 7, 2 ** 50)[0] == dds.SHM_SEGMENT_MAX
-    # the spawner's children get them, with the behaviour's columns
-    env, _, _ = dds.environments({}, str(tmp_path), 1, with_world=True, robots=1000,
-                                 behaviour='flocking')
-    profile = pathlib.Path(env[PROFILES_ENV]).read_text()
-    assert _shared_memory(profile) == dds.shared_memory_sizes(1000, 7)
+    # the world (and the metrics node) get them, with the behaviour's columns; the robot
+    # processes, which send only commands, the least segment (Fast DDS takes it whole)
+    env, robot_env, _ = dds.environments({}, str(tmp_path), 1, with_world=True, robots=1000,
+                                         behaviour='flocking')
+    segment, queue = dds.shared_memory_sizes(1000, 7)
+    assert _shared_memory(pathlib.Path(env[PROFILES_ENV]).read_text()) == (segment, queue)
+    assert _shared_memory(pathlib.Path(robot_env[PROFILES_ENV]).read_text()) == (
+        dds.SHM_SEGMENT, queue)
     assert _shared_memory(localhost_profile(True, True)) == (dds.SHM_SEGMENT,
                                                              dds.SHM_PORT_QUEUE)
 
