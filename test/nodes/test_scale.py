@@ -32,15 +32,13 @@ def test_300_robots_in_3_processes_equal_the_batch_engine(tmp_path, ros_env):
 
 
 def test_1000_robots_in_realtime_are_recorded_every_step(tmp_path, ros_env):
-    # On 2 cores the realtime world of 1000 robots falls behind its 0.22 s period (its steps
-    # take 0.3-0.9 s), and on a slow moment of the machine robots' commands were taken so late
-    # that 267 healthy robots were failed for 5 s of "silence" mid-run (deadline; issue: the
-    # bound on N). This test is about the recording at N = 1000: a deadline the run cannot
-    # reach keeps every robot in it.
+    # 1000 robots through real nodes in realtime, recorded every step, with the default
+    # deadline (5 s): no healthy robot may be failed. Measured: 100-step runs beside one and
+    # two busy loops (the machine's 2 cores taken), period at most 0.27 s, none failed.
     steps, path = 30, tmp_path / 'run.mcap'
     r, ros = spawn(ros_env, '--params-file', str(CONFIG), '--with-world', '--robots', '1000',
                    '--processes', '4', '--iterations', str(steps), '--set', 'mode=realtime',
-                   '--set', 'deadline=60.0', '--record', str(path), '--quiet', timeout=600,
+                   '--record', str(path), '--quiet', timeout=600,
                    json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]
     run = ros['runs'][0]
