@@ -102,7 +102,7 @@ def _role(child):
     """'world', 'robots', 'metrics' or 'other' from a child's command line."""
     line = ' '.join(child.cmdline())
     for module, role in (('nodes.world', 'world'), ('robot_group', 'robots'),
-                         ('nodes.metrics', 'metrics')):
+                         ('robot_forks', 'robots'), ('nodes.metrics', 'metrics')):
         if module in line:
             return role
     return 'other'
