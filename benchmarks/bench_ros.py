@@ -51,7 +51,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     reader = threading.Thread(target=lambda: lines.extend(proc.stderr), daemon=True)
     reader.start()
     parent = psutil.Process(proc.pid)
-    peak_rss, cpu, roles = {}, {}, {}
+    peak_rss, cpu, roles, threads = {}, {}, {}, {}
     marks = {}   # 'started' / 'finished': the roles' thread CPU when the spawner said so
     first_step = None   # s from the command to "all robots connected"
     while proc.poll() is None:
@@ -62,7 +62,8 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
                                               child.memory_info().rss)
                     t = child.cpu_times()
                     cpu[child.pid] = t.user + t.system
-                roles[child.pid] = _role(child), _thread_cpu(child.pid)
+                seen = threads.setdefault(child.pid, {})
+                roles[child.pid] = _role(child), _thread_cpu(child.pid, seen)
         except psutil.Error:
             pass
         for mark, text in (('started', 'all robots connected after'),
@@ -108,9 +109,10 @@ def _role(child):
     return 'other'
 
 
-def _thread_cpu(pid):
-    """CPU seconds of a process's threads: (the main thread's, Fast DDS's own threads')."""
-    main = dds = 0.0
+def _thread_cpu(pid, seen):
+    """CPU seconds of a process's threads: (the main thread's, Fast DDS's own threads').
+    `seen` ({tid: (kind, seconds)}, kept between calls) keeps the last figure of a thread
+    that has since ended, so that a process's sum never falls."""
     tick = os.sysconf('SC_CLK_TCK')
     for tid in os.listdir(f'/proc/{pid}/task'):
         try:
@@ -120,12 +122,10 @@ def _thread_cpu(pid):
                 fields = f.read().rsplit(')', 1)[1].split()
         except OSError:
             continue
-        seconds = (int(fields[11]) + int(fields[12])) / tick   # utime + stime
-        if int(tid) == pid:
-            main += seconds
-        elif name.startswith('dds.'):
-            dds += seconds
-    return main, dds
+        kind = 'main' if int(tid) == pid else 'dds' if name.startswith('dds.') else 'other'
+        seen[tid] = kind, (int(fields[11]) + int(fields[12])) / tick   # utime + stime
+    return tuple(sum(seconds for k, seconds in seen.values() if k == kind)
+                 for kind in ('main', 'dds'))
 
 
 def _running(marks):
