@@ -52,7 +52,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     reader.start()
     parent = psutil.Process(proc.pid)
     peak_rss, cpu, roles, threads = {}, {}, {}, {}
-    marks = {}   # 'started' / 'finished': the roles' thread CPU when the spawner said so
+    marks = {}   # 'started' / 'finished': the roles' thread CPU when the world said so
     first_step = None   # s from the command to "all robots connected"
     while proc.poll() is None:
         try:
@@ -67,7 +67,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
         except psutil.Error:
             pass
         for mark, text in (('started', 'all robots connected after'),
-                           ('finished', 'spawn_swarm: run finished')):
+                           ('finished', ']: finished: ')):   # the world's last step
             if mark not in marks and any(text in line for line in list(lines)):
                 marks[mark] = _by_role(roles)
                 if mark == 'started':
