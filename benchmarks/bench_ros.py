@@ -56,7 +56,11 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
     first_step = None   # s from the command to "all robots connected"
     while proc.poll() is None:
         try:
-            for child in parent.children(recursive=True):
+            children = parent.children(recursive=True)
+        except psutil.Error:
+            children = []
+        for child in children:   # one that has gone leaves the others sampled
+            try:
                 with child.oneshot():
                     peak_rss[child.pid] = max(peak_rss.get(child.pid, 0),
                                               child.memory_info().rss)
@@ -64,8 +68,8 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
                     cpu[child.pid] = t.user + t.system
                 seen = threads.setdefault(child.pid, {})
                 roles[child.pid] = _role(child), _thread_cpu(child.pid, seen)
-        except psutil.Error:
-            pass
+            except (psutil.Error, OSError):
+                pass
         for mark, text in (('started', 'all robots connected after'),
                            ('finished', ']: finished: ')):   # the world's last step
             if mark not in marks and any(text in line for line in list(lines)):
