@@ -12,6 +12,8 @@ import time
 
 from conftest import ROOT
 
+SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]   # the spawner's command
+
 _DOMAINS = itertools.count()
 
 
@@ -71,7 +73,7 @@ def _forked(children, indices):
 
 def spawn(env, *args, timeout=180, json_path=None):
     """Run scripts/spawn_swarm.py to completion; returns (CompletedProcess, summary or None)."""
-    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), *args]
+    cmd = [*SPAWN, *args]
     if json_path is not None:
         cmd += ['--json', str(json_path)]
     r = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
@@ -85,11 +87,10 @@ def run_pausing(env, args, match, after, pause, json_path, timeout=300):
     """
     Run scripts/spawn_swarm.py with `args` and --json json_path; `after` s after "all robots
     connected", stop the robot process whose command line holds `match` for `pause` s.
-    Returns (return code, the spawner's stderr lines, the summary's run).
+    Returns (the spawner's stderr lines, the summary's run); fails unless it exits 0.
     """
     import psutil
-    cmd = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py'), *args,
-           '--json', str(json_path)]
+    cmd = [*SPAWN, *args, '--json', str(json_path)]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             text=True)
     try:

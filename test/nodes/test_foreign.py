@@ -17,9 +17,8 @@ import pytest
 from swarm_polar import guard
 from swarm_polar.nodes.intruders import Intruders
 
-from helpers import batch, kill_robots, reap, ROOT
+from helpers import batch, kill_robots, reap, ROOT, SPAWN
 
-SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 # A node with ROS 2's default QoS, as `ros2 topic pub` would be: a command, then NaN, at 50 Hz
 # on a robot's cmd_vel (as if it were the robot), or fake readings on its rab (as the world).
 INTRUDER = """

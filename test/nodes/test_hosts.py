@@ -19,9 +19,8 @@ import pytest
 
 from swarm_polar.recording import replay
 
-from helpers import batch, Hosts, new_domain, reap, ROOT
+from helpers import batch, Hosts, new_domain, reap, ROOT, SPAWN
 
-SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 CONFIG = ROOT / 'config' / 'aggregation.yaml'
 ROBOT_HOSTS = {1: '0-2', 2: '3-5'}
 

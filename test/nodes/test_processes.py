@@ -13,14 +13,13 @@ import numpy as np
 import psutil
 import pytest
 from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, run_pausing, spawn
-from helpers import zombie_segments
+from helpers import SPAWN, zombie_segments
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import scenarios
 from swarm_polar.spawner.dds import MANY_PROCESSES
 
-SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 
 
 def _descendants(proc):

@@ -15,7 +15,7 @@ import pytest
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 from helpers import reap, ROOT, spawn
-from helpers import ClockProbe
+from helpers import ClockProbe, SPAWN
 
 from swarm_polar.core import run_metrics
 from swarm_polar.core.params import SwarmParams
@@ -25,7 +25,6 @@ from swarm_polar.recording.schemas import schema_text
 from swarm_polar.sim import scenarios
 
 STEPS = 300
-SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]
 
 
 @pytest.fixture(scope='module')
