@@ -153,7 +153,8 @@ def shared_memory_sizes(robots: int, columns: int, free: int | None = None) -> t
     return segment, max(SHM_PORT_QUEUE, SHM_STEPS * 3 * robots)   # rab, imu and acks a robot
 
 
-def localhost_profile(shared_memory, announce, robots=0, ports=None, columns=3, world=True):
+def localhost_profile(shared_memory, announce, robots=0, ports=None,
+                      columns=len(graph.RAB_COLUMNS), world=True):
     """
     The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, announcing
     to the first PEERS participant ports or to the given `ports`, shared memory if asked (the
@@ -179,7 +180,7 @@ def localhost_profile(shared_memory, announce, robots=0, ports=None, columns=3, 
 
 
 def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=None,
-                          columns=3, world=True):
+                          columns=len(graph.RAB_COLUMNS), world=True):
     """
     Give env's participants localhost_profile() (written to path), if its discovery range is
     LOCALHOST, the user chose no transports of their own and no discovery beyond the host
