@@ -71,7 +71,7 @@ def run(n, processes, iterations, extra=(), behaviour='aggregation'):
             except (psutil.Error, OSError):
                 pass
         for mark, text in (('started', 'all robots connected after'),
-                           ('finished', ']: finished: ')):   # the world's last step
+                           ('finished', '[world]: finished: ')):   # the world's last step
             if mark not in marks and any(text in line for line in list(lines)):
                 marks[mark] = _by_role(roles)
                 if mark == 'started':
