@@ -26,9 +26,9 @@ LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
   more then finds its readings still there. With 32 MB at N = 1000 (a gathered swarm's
   readings are 24 MB a step), the world's writes recycled buffers not yet read, every lost
   sample waited for the reliable repair at the writer's next heartbeat (3 s), and robots went
-  stale or failed (docs/PERFORMANCE.md, "The bound on N"). Fast DDS takes a segment's memory
-  in /dev/shm whole when it creates it, so the robot processes, which send only commands,
-  keep SHM_SEGMENT (their own profile, `fastdds_robot_groups.xml`);
+  stale or failed (docs/PERFORMANCE.md, "Readings lost in shared memory"). Fast DDS takes a
+  segment's memory in /dev/shm whole when it creates it, so the robot processes, which send
+  only commands, keep SHM_SEGMENT (their own profile, `fastdds_robot_groups.xml`);
 - with shared memory (and for the monitor) 20 initial announcements 0.25 s apart instead of 5
   0.1 s apart: a participant that starts a second or two after another (the world after the
   monitor) otherwise met it only at its next periodic announcement, ~3 s later;
