@@ -3,7 +3,10 @@
 """
 The numba kernels behind swarm_polar.sim.kernels (imported only when they are first needed).
 
-Plain IEEE arithmetic in the order numpy uses (no fast-math, so no fused multiply-add).
+Only + - * / and sqrt, which IEEE 754 rounds the same on every CPU, in the order numpy uses (no
+fast-math, so no fused multiply-add), and wrap's remainder, which is exact. No transcendental
+function is evaluated here: numpy's atan2 takes a SIMD kernel on some CPUs that rounds
+differently from the C library that numba calls (docs/ARCHITECTURE.md, "The same bits").
 `radius` (and a grid's `cell`) is one value per swarm, (B,).
 """
 
@@ -271,13 +274,12 @@ def _scan_cells(i, x, y, radius, alive, order, start, nx, ny, x0, y0, size, out)
 
 
 @numba.njit(parallel=True, **JIT)
-def neighbour_lists(x, y, theta, radius, cell, alive, grid):
+def neighbour_lists(x, y, radius, cell, alive, grid):
     """
-    Every valid reading of one swarm as (owner i, robot j, range, bearing), i ascending and,
-    for each i, j ascending (what nonzero() of the dense mask gives), with the range formula
-    of dense_sensing and the bearing formula of sensing._GeometryReadings (angles.wrap of
-    atan2 less the heading theta[i]): over the 3 x 3 cells around each robot (grid), or over
-    all pairs (one cell).
+    Every valid reading of one swarm as (owner i, robot j, range, x_j - x_i, y_j - y_i), i
+    ascending and, for each i, j ascending (what nonzero() of the dense mask gives), with the
+    range formula of dense_sensing: over the 3 x 3 cells around each robot (grid), or over
+    all pairs (one cell). The bearings are numpy's (kernels.bearings), not computed here.
     """
     n = x.shape[0]
     if grid:
@@ -296,7 +298,8 @@ def neighbour_lists(x, y, theta, radius, cell, alive, grid):
     owner = np.empty(total, dtype=np.intp)
     sensed = np.empty(total, dtype=np.intp)
     range_ = np.empty(total)
-    bearing = np.empty(total)
+    dx = np.empty(total)
+    dy = np.empty(total)
     for i in numba.prange(n):
         lo = bounds[i]
         hi = bounds[i + 1]
@@ -306,8 +309,8 @@ def neighbour_lists(x, y, theta, radius, cell, alive, grid):
             part.sort()
         for t in range(lo, hi):
             owner[t] = i
-            range_[t], bearing[t] = _reading(x, y, i, sensed[t], theta[i])
-    return owner, sensed, range_, bearing
+            range_[t], dx[t], dy[t] = _reading(x, y, i, sensed[t])
+    return owner, sensed, range_, dx, dy
 
 
 @numba.njit(**JIT)
@@ -320,12 +323,20 @@ def _ascending(values):
 
 
 @numba.njit(**JIT)
-def _reading(x, y, i, j, heading):
-    """Robot i's reading of robot j: the range of dense_sensing and the bearing of
-    sensing._GeometryReadings (angles.wrap of atan2 less the heading), the same bits."""
+def _reading(x, y, i, j):
+    """Robot i's reading of robot j: the range of dense_sensing and the offset (x_j - x_i,
+    y_j - y_i) its bearing is computed from."""
     ddx = x[j] - x[i]
     ddy = y[j] - y[i]
-    return np.sqrt(ddx * ddx + ddy * ddy), wrap(np.arctan2(ddy, ddx) - heading)
+    return np.sqrt(ddx * ddx + ddy * ddy), ddx, ddy
+
+
+@numba.njit(parallel=True, **JIT)
+def relative_bearings(angle, heading, whose):
+    """angle[t] = wrap(angle[t] - heading[whose[t]]) in place: the world-frame directions
+    (numpy's atan2) turned into bearings in the frame of the robot that holds reading t."""
+    for t in numba.prange(angle.shape[0]):
+        angle[t] = wrap(angle[t] - heading[whose[t]])
 
 
 @numba.njit(**JIT)
@@ -393,12 +404,12 @@ def candidate_pairs(xy, distance, cell, out, counts):
 
 
 @numba.njit(parallel=True, **JIT)
-def readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearing, count):
+def readings_within(xy, reach, cell, alive, bounds, owner, range_, dx, dy, count):
     """
     The valid readings of every swarm b with range <= reach[b] (one pass over each swarm's
     cell lists): with `count`, the number of robot (b, i)'s into bounds[b * N + i + 1];
-    without, its (owner i, range, bearing) into rows bounds[b * N + i] onwards, unordered,
-    each from _reading as in neighbour_lists (the same bits).
+    without, its (owner i, range, x_j - x_i, y_j - y_i) into rows bounds[b * N + i] onwards,
+    unordered, each from _reading as in neighbour_lists (the same bits).
     """
     b, n = xy.shape[0], xy.shape[1]
     for k in numba.prange(b):
@@ -415,4 +426,4 @@ def readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearin
             lo = bounds[k * n + i]
             for t in range(m):
                 owner[lo + t] = i
-                range_[lo + t], bearing[lo + t] = _reading(x, y, i, found[t], theta[k, i])
+                range_[lo + t], dx[lo + t], dy[lo + t] = _reading(x, y, i, found[t])

@@ -78,7 +78,7 @@ def load() -> None:
     select(xy, np.ones(1), alive)
     dense_sensing(xy, 1.0, alive)
     first_with(xy, 1.0, alive, zeros, zeros)
-    neighbour_lists(xy[0], zeros[0], 1.0, alive[0])
+    neighbour_lists(xy[0], zeros[0], 1.0, alive[0])     # and relative_bearings
     readings_within(xy, zeros, np.ones(1), alive)
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
             np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
@@ -154,6 +154,19 @@ def first_with(xy: np.ndarray, radius: ArrayLike, alive: np.ndarray, column: int
     return index, found
 
 
+def bearings(dx: np.ndarray, dy: np.ndarray, heading: np.ndarray,
+             whose: np.ndarray) -> np.ndarray:
+    """
+    Bearings [rad, wrapped] of the readings with offsets (dx, dy) [m, world frame], each held
+    by the robot of heading heading[whose[t]] [rad]: sensing's formula, with numpy's atan2 (the
+    one implementation every path uses) and the kernels' wrap (the bits of angles.wrap).
+    """
+    angle = np.arctan2(dy, dx)
+    _jit().relative_bearings(angle, np.ascontiguousarray(heading, dtype=float).reshape(-1),
+                             whose)
+    return angle
+
+
 def neighbour_lists(xy: np.ndarray, theta: np.ndarray, radius: float,
                     alive: np.ndarray) -> tuple[np.ndarray, ...]:
     """
@@ -165,10 +178,10 @@ def neighbour_lists(xy: np.ndarray, theta: np.ndarray, radius: float,
     xy = np.ascontiguousarray(xy, dtype=float)
     radii = _radii(radius, 1)
     grid = _gridded(radii, len(xy))
-    return _jit().neighbour_lists(xy[:, 0].copy(), xy[:, 1].copy(),
-                                  np.ascontiguousarray(theta, dtype=float), float(radii[0]),
-                                  float(radii[0] * (1.0 + SLACK)) if grid else np.inf,
-                                  np.ascontiguousarray(alive), grid)
+    owner, sensed, range_, dx, dy = _jit().neighbour_lists(
+        xy[:, 0].copy(), xy[:, 1].copy(), float(radii[0]),
+        float(radii[0] * (1.0 + SLACK)) if grid else np.inf, np.ascontiguousarray(alive), grid)
+    return owner, sensed, range_, bearings(dx, dy, theta, owner)
 
 
 def readings_within(xy: np.ndarray, theta: np.ndarray, reach: np.ndarray,
@@ -182,18 +195,18 @@ def readings_within(xy: np.ndarray, theta: np.ndarray, reach: np.ndarray,
     xy = np.ascontiguousarray(xy, dtype=float)
     b, n = xy.shape[:2]
     reach = np.ascontiguousarray(reach, dtype=float)
-    theta, alive = np.ascontiguousarray(theta, dtype=float), np.ascontiguousarray(alive)
+    alive = np.ascontiguousarray(alive)
     bounds = np.zeros(b * n + 1, dtype=np.intp)
     cell = np.maximum(reach, 1e-9) * (1.0 + SLACK)   # positive: the grid doubles it as needed
-    _jit().readings_within(xy, theta, reach, cell, alive, bounds, np.empty(0, dtype=np.intp),
-                           np.empty(0), np.empty(0), True)                 # the counts
+    none = np.empty(0)
+    _jit().readings_within(xy, reach, cell, alive, bounds, np.empty(0, dtype=np.intp),
+                           none, none, none, True)                          # the counts
     np.cumsum(bounds, out=bounds)
     owner = np.empty(bounds[-1], dtype=np.intp)
-    range_, bearing = np.empty(bounds[-1]), np.empty(bounds[-1])
-    _jit().readings_within(xy, theta, reach, cell, alive, bounds, owner, range_, bearing,
-                           False)
+    range_, dx, dy = np.empty(bounds[-1]), np.empty(bounds[-1]), np.empty(bounds[-1])
+    _jit().readings_within(xy, reach, cell, alive, bounds, owner, range_, dx, dy, False)
     swarm = np.repeat(np.arange(b), bounds[n::n] - bounds[:-1:n])
-    return (swarm, owner), range_, bearing
+    return (swarm, owner), range_, bearings(dx, dy, theta, swarm * n + owner)
 
 
 def nearest_farthest(range_: np.ndarray,
