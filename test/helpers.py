@@ -10,6 +10,8 @@ import subprocess
 import sys
 import time
 
+import numpy as np
+
 from conftest import ROOT
 
 SPAWN = [sys.executable, str(ROOT / 'scripts' / 'spawn_swarm.py')]   # the spawner's command
@@ -109,6 +111,17 @@ def run_pausing(env, args, match, after, pause, json_path, timeout=300):
         reap(proc)
     assert proc.returncode == 0, err[-2000:]
     return lines + err.splitlines(), json.loads(pathlib.Path(json_path).read_text())['runs'][0]
+
+
+def assert_same_bits(got, want):
+    """Assert two float arrays hold the same bits (NaN and -0.0 included); name where not."""
+    got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
+    assert got.shape == want.shape, (got.shape, want.shape)
+    differ = got.view(np.int64) != want.view(np.int64)
+    if differ.any():
+        first = tuple(int(k) for k in np.argwhere(differ)[0])
+        raise AssertionError(f'{int(differ.sum())} values differ; the first at {first}: '
+                             f'{got[first]!r} against {want[first]!r}')
 
 
 def batch(config, *args, json_path):

@@ -1,15 +1,19 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The central test: a lockstep ROS swarm run equals the batch engine run."""
+"""
+The central test: a lockstep ROS swarm run equals the batch engine run, every step's poses to
+the last bit (the ROS run's recorded /swarm/poses against the batch run's trajectory).
+"""
 
 import numpy as np
 import pytest
 
 from swarm_polar.core.params import SwarmParams
+from swarm_polar.recording import replay
 from swarm_polar.sim import scenarios
 from swarm_polar.spawner.dds import MANY_PROCESSES
 
-from helpers import batch, ROOT, spawn
+from helpers import assert_same_bits, batch, ROOT, spawn
 
 # The configs' full 2000 steps for one case; 500 for the others (a rendezvous of 10 robots
 # ends near step 350, so its timing is compared too).
@@ -22,7 +26,10 @@ CASES = [('aggregation.yaml', 1), ('aggregation.yaml', 3), ('flocking_circle.yam
          ('flocking_lemniscate.yaml', 1), ('flocking_lemniscate.yaml --set feedforward=true', 3),
          ('rendezvous.yaml', 1), ('rendezvous.yaml --set rendezvous_point=41,37', 3),
          ('dispersion.yaml', 3), ('aggregation_bodies.yaml --set avoidance=true', 3),
-         ('rendezvous_bodies.yaml', 1)]
+         ('flocking_circle_bodies.yaml', 3), ('rendezvous_bodies.yaml', 1),
+         ('dispersion_bodies.yaml', 3)]
+
+CROWDING = ('rendezvous_bodies.yaml',)   # bodies that touch within the run (a flock does not)
 
 
 @pytest.mark.parametrize('config, processes', CASES)
@@ -38,7 +45,11 @@ def test_lockstep_ros_run_equals_batch_engine(tmp_path, ros_env, config, process
     if 'bodies' in config:   # the contacts both engines measured
         for key in ('collisions', 'collisions_per_robot', 'contact_time_per_robot'):
             assert ros['runs'][0]['timing'][key] == ref['runs'][0]['timing'][key]
-        assert (ref['runs'][0]['timing']['collisions'] > 0) == ('avoidance=true' not in extra)
+        collisions = ref['runs'][0]['timing']['collisions']
+        if 'avoidance=true' in extra:
+            assert collisions == 0
+        elif config in CROWDING:      # the contacts are exercised, not only compared
+            assert collisions > 0
     if 'rendezvous_point=41,37' in extra:
         assert ros['runs'][0]['landmarks'] == [[41.0, 37.0]]
         final = np.array(ros['runs'][0]['final_postures'])[:, :2]
@@ -55,22 +66,29 @@ def test_a_hundred_robot_processes_equal_the_batch_engine(tmp_path, ros_env):
 
 
 def _both(tmp_path, ros_env, config, processes, robots, *extra):
-    """Run config both ways, assert the final postures agree; return (ros, batch) summaries."""
+    """
+    Run config both ways, each recorded; assert that every step's poses are the same bits.
+    Returns the (ros, batch) summaries.
+    """
     path = ROOT / 'config' / config
     options = ['--robots', str(robots), '--seed', '3', *extra]
     r, ros = spawn(ros_env, '--params-file', str(path), '--with-world', '--processes',
-                   str(processes), '--quiet', *options, json_path=tmp_path / 'ros.json')
+                   str(processes), '--quiet', '--record', str(tmp_path / 'ros.mcap'), *options,
+                   json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]
-    ref = batch(path, *options, json_path=tmp_path / 'batch.json')
+    ref = batch(path, *options, '--mcap', str(tmp_path / 'batch.mcap'),
+                json_path=tmp_path / 'batch.json')
     assert ros['engine'] == 'ros' and ref['engine'] == 'batch'
     assert ros['parameters'] == ref['parameters']
-    final_ros = np.array(ros['runs'][0]['final_postures'])
-    final_batch = np.array(ref['runs'][0]['final_postures'])
-    assert final_ros.shape == (robots, 3)
-    assert np.abs(final_ros[:, :2] - final_batch[:, :2]).max() <= 1e-9
-    dtheta = np.angle(np.exp(1j * (final_ros[:, 2] - final_batch[:, 2])))
-    assert np.abs(dtheta).max() <= 1e-9
     assert ros['runs'][0]['failed'] == []
+    ros_poses = replay.load(str(tmp_path / 'ros.mcap'))['poses']
+    batch_poses = replay.load(str(tmp_path / 'batch.mcap'))['poses']
+    steps = ros['runs'][0]['steps']
+    assert ros_poses.shape == batch_poses.shape == (steps + 1, robots, 3)
+    assert_same_bits(ros_poses, batch_poses)
+    final_ros = np.array(ros['runs'][0]['final_postures'])
+    assert_same_bits(final_ros, np.array(ref['runs'][0]['final_postures']))
+    assert_same_bits(final_ros, ros_poses[-1])
     # The robots really moved (the comparison is not between two idle swarms).
     params = SwarmParams.from_mapping(ref['parameters'])
     initial = scenarios.initial_postures(params, params.seed)

@@ -13,7 +13,8 @@ import collections
 import numpy as np
 from mcap.reader import make_reader
 
-from helpers import batch, ROOT, run_pausing, spawn
+from helpers import assert_same_bits, batch, ROOT, run_pausing, spawn
+from swarm_polar.recording import replay
 
 CONFIG = ROOT / 'config' / 'aggregation.yaml'
 
@@ -23,12 +24,17 @@ def test_300_robots_in_3_processes_equal_the_batch_engine(tmp_path, ros_env):
     # neighbour_lists): the batch engine selects from the same geometry.
     options = ['--robots', '300', '--seed', '3', '--iterations', '50']
     r, ros = spawn(ros_env, '--params-file', str(CONFIG), '--with-world', '--processes', '3',
-                   '--quiet', *options, timeout=300, json_path=tmp_path / 'ros.json')
+                   '--quiet', '--record', str(tmp_path / 'ros.mcap'), *options, timeout=300,
+                   json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]
-    ref = batch(CONFIG, *options, json_path=tmp_path / 'batch.json')['runs'][0]
+    ref = batch(CONFIG, *options, '--mcap', str(tmp_path / 'batch.mcap'),
+                json_path=tmp_path / 'batch.json')['runs'][0]
     run = ros['runs'][0]
     assert run['failed'] == [] and run['steps'] == 50
-    assert np.array_equal(np.array(run['final_postures']), np.array(ref['final_postures']))
+    ros_poses = replay.load(str(tmp_path / 'ros.mcap'))['poses']
+    assert ros_poses.shape == (51, 300, 3)
+    assert_same_bits(ros_poses, replay.load(str(tmp_path / 'batch.mcap'))['poses'])
+    assert_same_bits(np.array(run['final_postures']), np.array(ref['final_postures']))
 
 
 def test_1000_robots_in_realtime_are_recorded_every_step(tmp_path, ros_env):
