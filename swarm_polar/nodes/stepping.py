@@ -8,9 +8,10 @@ When the world steps: the two strategies of the world node's parameter `mode`.
   sends the robots that answered their compass of the step again every KEEPALIVE (same stamp:
   the robots take it as fresh sensing, not as a new step), so their sensing does not go stale
   and they publish no stop that could land in a step. A robot that has not answered within
-  `deadline` s is failed.
+  `deadline` s of its readings going out is failed.
 - `Realtime` advances on a wall-clock timer (t_s / realtime_factor) with the latest commands;
-  a robot silent for more than `deadline` s is failed. Its timing (in the 'finished' event and
+  a robot that has not answered readings sent more than `deadline` s ago is failed (so the
+  time the world's own thread spent blocked in a send counts against nobody). Its timing (in the 'finished' event and
   the summary's `realtime`) counts the periods that overran the target by more than OVERRUN
   and the late commands: robot-steps at which a robot heard from before had not answered the
   step's readings yet, and so moved on its previous command (a slow host or a lossy network).
@@ -26,10 +27,11 @@ When the world steps: the two strategies of the world node's parameter `mode`.
 
 Each strategy talks to the node through: node.answers / node.expected (answers of the step),
 node.advance(), node.fail(i, reason), node.answered() (mask), node.resend_compass(i),
-node.sent_at (when the step's sensing went out), node.alive (live robots), node.last_heard and
+node.sent_at (when the step's sensing had gone out), node.alive (live robots), node.last_heard and
 node.heard (when a robot's last command came, and whether one came since the start).
 """
 
+import collections
 import time
 
 import numpy as np
@@ -87,10 +89,12 @@ class Realtime:
         self.period = node.params.t_s / world_params.realtime_factor
         self.command_timeout = world_params.command_timeout
         self.ticks = []
+        self.sends = collections.deque()   # when each step's readings had gone out
         self.late = 0   # commands that missed their step (robot-steps)
 
     def begin(self):
-        """Start the step timer."""
+        """Start the step timer (the first step's readings are out)."""
+        self.sends.append(self.node.sent_at)
         self.node.create_timer(self.period, self.tick)
 
     def tick(self):
@@ -108,19 +112,30 @@ class Realtime:
         # next command.
         node.command[node.alive & (now - node.last_heard > self.command_timeout)] = 0.0
         node.advance()
+        self.sends.append(node.sent_at)
 
     def on_answer(self):
         """Answers only update the latest commands."""
 
     def on_timer(self, now):
-        """Fail the robots silent for longer than the deadline (start_timeout before their
-        first answer)."""
+        """Fail the robots that have not answered readings sent more than the deadline ago
+        (start_timeout before their first answer)."""
         node = self.node
         first = max(self.start_timeout, self.deadline)   # before a robot's first command
+        sends = self.sends
+        while len(sends) > 1 and sends[1] <= now - first:
+            sends.popleft()                   # the newest send older than either limit stays
         limit = np.where(node.heard, self.deadline, first)
-        for i in np.flatnonzero(node.alive & (now - node.last_heard > limit)):
+        due = np.array([self._sent_before(now - t) for t in (self.deadline, first)])
+        silent = node.last_heard < np.where(node.heard, due[0], due[1])
+        for i in np.flatnonzero(node.alive & silent):
             name = 'deadline' if limit[i] == self.deadline else 'start_timeout'
             node.fail(i, f'silent for more than {name} = {limit[i]} s')
+
+    def _sent_before(self, when):
+        """When the newest readings sent by `when` had gone out (-inf: none yet)."""
+        sent = [t for t in self.sends if t <= when]
+        return sent[-1] if sent else -np.inf
 
     def timing(self):
         """How closely the step period was held [s]; the periods more than OVERRUN over it,

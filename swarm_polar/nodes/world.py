@@ -312,7 +312,6 @@ class WorldNode(Node):
         self.got_payload[:] = False
         live = np.flatnonzero(self.alive).tolist()
         self.answers, self.expected = 0, len(live) * (2 if self.n_payload else 1)
-        self.sent_at = time.monotonic()
         compasses = self.compass_wire.encode_headings(self.poses[:, 2], stamp)
         tables = self.rab_wire.encode_split(rows, bounds)
         self.compass_sent = compasses
@@ -325,6 +324,9 @@ class WorldNode(Node):
             took = clock() - began
             if took > slowest:
                 slowest, late = took, i
+        # The deadlines count from here: a send that held the thread up (a killed process's
+        # shared-memory port, up to 3 s) delays the readings of the robots after it too.
+        self.sent_at = clock()
         self.check_send(late, slowest, 'readings')
 
     def resend_compass(self, i):
