@@ -36,7 +36,7 @@ def test_kill_minus_9_of_one_robot_process(tmp_path, ros_env, behaviour):
     out = tmp_path / 'run.json'
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / f'{behaviour}.yaml'), '--with-world',
                    '--robots', '10', '--processes', '3', '--seed', '4', '--set', 'deadline=2.0',
-                   '--iterations', '1000', '--quiet', '--json', str(out)]
+                   '--iterations', '3000', '--quiet', '--json', str(out)]
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     children, err = kill_robots(proc, '0-3')
