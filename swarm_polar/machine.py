@@ -30,7 +30,14 @@ def describe():
     except (OSError, ValueError, IndexError):
         pass
     return (f'machine: {cpu}, {os.cpu_count()} cores{mem}, Python {platform.python_version()},'
-            f' numpy {np.__version__}')
+            f' numpy {np.__version__} ({simd()})')
+
+
+def simd() -> str:
+    """The SIMD targets numpy dispatches to here: its functions' bits depend on them."""
+    from numpy._core import _multiarray_umath as umath
+    found = [t for t in umath.__cpu_dispatch__ if umath.__cpu_features__.get(t)]
+    return 'SIMD: ' + (' '.join(found) if found else 'baseline only')
 
 
 def cpu_ticks() -> list[int] | None:
