@@ -2,11 +2,15 @@
 # Create (once) and refresh the project-local .venv, then build the ament package with colcon.
 # Sourced by scripts/demo.sh and scripts/test.sh. Each step is skipped when its inputs are
 # unchanged, so re-running is quick. Needs only python3 (3.11+) on the PATH.
-set -euo pipefail
+# Sourced, it leaves the shell's options and directory as it found them: the steps run in a
+# subshell with strict options, and only the exports at the end reach the caller.
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+
+if ! (
+set -euo pipefail
 cd "$ROOT"
 PY="${PYTHON:-python3}"
-VENV="$ROOT/.venv"
 STAMPS="$VENV/.swarm_polar"
 
 say() { echo "[setup] $*" >&2; }
@@ -68,6 +72,12 @@ if [ "$(cat "$STAMPS/colcon" 2>/dev/null)" != "$build_hash" ] \
      --install-base install > "$STAMPS/colcon.log" 2>&1) || {
     cat "$STAMPS/colcon.log" >&2; say "colcon build failed"; exit 1; }
   echo "$build_hash" > "$STAMPS/colcon"
+fi
+
+)
+then
+  echo "[setup] failed: see the lines above" >&2
+  return 1 2>/dev/null || exit 1
 fi
 
 # the venv, and the editable install's commands (setup.cfg puts them in lib/swarm_polar)

@@ -69,3 +69,18 @@ def test_the_environment_script_puts_the_commands_on_the_path():
     found = r.stdout.split()
     assert all(os.path.realpath(p).startswith(str(ROOT)) for p in found[:2])
     assert 'swarm_polar' in r.stdout
+
+
+@pytest.mark.parametrize('options', ['', 'set -euo pipefail;'])
+def test_sourcing_the_environment_script_leaves_the_shell_as_it_was(tmp_path, options):
+    # A terminal that sources it must survive an unset variable and a failing command
+    # afterwards (it used to leave `set -euo pipefail` on, so the terminal closed); a shell
+    # that had strict options keeps them; the directory stays where it was.
+    script = (f'{options} before=$(set -o); source {ROOT}/scripts/setup_env.sh >/dev/null 2>&1;'
+              ' [ "$(set -o)" = "$before" ] && echo same-options; pwd')
+    if not options:
+        script += '; echo "$no_such_variable" unset-ok; false; echo survived'
+    r = subprocess.run(['bash', '-c', script], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=600)
+    want = ['same-options', str(tmp_path)] + ([] if options else ['unset-ok', 'survived'])
+    assert r.stdout.split() == want, (r.stdout, r.stderr[-2000:])
