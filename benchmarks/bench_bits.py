@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.machine import cpu_ticks, describe, steal_percent
+from swarm_polar.machine import describe, reporting_steal
 from swarm_polar.sim import kernels
 from swarm_polar.sim.engine import BatchEngine
 
@@ -66,11 +66,7 @@ CASES = {'world bearings, 10^6 readings': world_bearings,
 
 
 def main():
-    ticks = cpu_ticks()
-    try:
-        return _main()
-    finally:
-        print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
+    return reporting_steal(_main)
 
 
 def _main():

@@ -17,7 +17,7 @@ import sys
 import time
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.machine import cpu_ticks, describe, steal_percent
+from swarm_polar.machine import describe, reporting_steal
 from swarm_polar.sim import kernels
 from swarm_polar.sim.engine import BatchEngine
 
@@ -44,11 +44,7 @@ def case(behaviour, n, seeds, radius, iterations, chunk=250, **extra):
 
 
 def main():
-    ticks = cpu_ticks()
-    try:
-        return _main()
-    finally:
-        print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
+    return reporting_steal(_main)
 
 
 def _main():

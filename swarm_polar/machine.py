@@ -7,6 +7,7 @@ the hypervisor's steal over a stretch of time (benchmarks print it next to their
 
 import os
 import platform
+from collections.abc import Callable
 
 import numpy as np
 
@@ -56,3 +57,12 @@ def steal_percent(before: list[int] | None, after: list[int] | None) -> float:
         return float('nan')
     d = [b - a for a, b in zip(before, after, strict=True)]
     return 100.0 * d[7] / max(sum(d), 1)
+
+
+def reporting_steal(body: Callable[[], int]) -> int:
+    """Run a benchmark's body, then print the steal over it (also when it fails)."""
+    ticks = cpu_ticks()
+    try:
+        return body()
+    finally:
+        print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')

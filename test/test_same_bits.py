@@ -80,11 +80,11 @@ def _libm_calls(source):
 
 
 def test_the_kernels_call_no_inexact_function_of_the_c_library(tmp_path):
-    # The rule's second half, on any CPU: every compiled kernel's LLVM IR declares no
-    # transcendental function on a float (numba's np.arctan2 is the C library's atan2, which numpy's
-    # SIMD kernels do not equal on AVX-512). A fresh numba cache: cached code has no IR.
+    # The rule's second half, on any CPU: no compiled kernel's LLVM IR calls a transcendental
+    # function on a float (numba's np.arctan2 is the C library's atan2, which numpy's SIMD
+    # kernels do not equal on AVX-512). A fresh numba cache: cached code has no IR.
     # The negative control: a kernel calling np.arctan2 is caught by the same scan.
-    script = '''
+    script = """
 import json, numba, numpy as np
 from swarm_polar.sim import _jit, kernels
 kernels.load()
@@ -99,7 +99,7 @@ control = numba.njit(lambda y, x: np.arctan2(y, x) + np.hypot(y, x))
 control(1.0, 2.0)
 ir['control'] = control.inspect_llvm(control.signatures[0])
 print(json.dumps(ir))
-'''
+"""
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
     r = subprocess.run([sys.executable, '-c', script], env=env, capture_output=True, text=True,
                        timeout=300, cwd=ROOT)

@@ -11,10 +11,11 @@ When the world steps: the two strategies of the world node's parameter `mode`.
   `deadline` s of its readings going out is failed.
 - `Realtime` advances on a wall-clock timer (t_s / realtime_factor) with the latest commands;
   a robot that has not answered readings sent more than `deadline` s ago is failed (so the
-  time the world's own thread spent blocked in a send counts against nobody). Its timing (in the 'finished' event and
-  the summary's `realtime`) counts the periods that overran the target by more than OVERRUN
-  and the late commands: robot-steps at which a robot heard from before had not answered the
-  step's readings yet, and so moved on its previous command (a slow host or a lossy network).
+  time the world's own thread spent blocked in a send counts against nobody). Its timing (in
+  the 'finished' event and the summary's `realtime`) counts the periods that overran the
+  target by more than OVERRUN and the late commands: robot-steps at which a robot heard from
+  before had not answered the step's readings yet, and so moved on its previous command (a
+  slow host or a lossy network).
 
   A robot's first command may take up to `start_timeout` (when longer than `deadline`). DDS
   matches the two ends of a topic separately: the world starts once it has matched every
