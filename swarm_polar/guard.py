@@ -168,9 +168,10 @@ def prepare(argv: list[str], env: dict | None = None) -> str:
         except OSError:
             mine = False
         return 'on' if mine else f'off: {PROFILES_ENV}={path} is not a swarm_polar profile'
+    text = document(robots_in(argv))     # a bad params file raises before a file is made
     handle, path = tempfile.mkstemp(prefix='swarm_polar_guard_', suffix='.xml')
     with os.fdopen(handle, 'w') as stream:
-        stream.write(document(robots_in(argv)))
+        stream.write(text)
     atexit.register(_remove, path)
     env[PROFILES_ENV] = path
     return 'on'

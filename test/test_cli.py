@@ -3,12 +3,14 @@
 """The swarm-polar command: output, JSON, and one clear line (exit 2) for user mistakes."""
 
 import json
+import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+from conftest import ROOT
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim.engine import BatchEngine
 
@@ -61,3 +63,23 @@ def test_malformed_initial_csv(tmp_path):
     r = _run('sim', '--initial', str(bad), '--robots', '1')
     assert r.returncode == 2 and 'line 2: expected 3 values' in r.stderr
     assert r.stderr.count('\n') == 1
+
+
+@pytest.mark.parametrize('executable', ['world', 'robot', 'metrics'])
+@pytest.mark.parametrize('problem', ['missing', 'bad yaml'])
+def test_a_node_with_a_bad_params_file_exits_2_with_one_line(tmp_path, executable, problem):
+    # What `ros2 run swarm_polar <executable> --ros-args --params-file FILE` runs: no
+    # traceback (rclpy's parser and the guard's profile raised one), and no guard profile
+    # left behind in the temporary directory (it wrote an empty one first).
+    path = tmp_path / 'params.yaml'
+    if problem == 'bad yaml':
+        path.write_text('world: {ros__parameters: [unclosed\n')
+    exe = ROOT / 'install' / 'swarm_polar' / 'lib' / 'swarm_polar' / executable
+    temp = tmp_path / 'tmp'
+    temp.mkdir()
+    r = subprocess.run([str(exe), '--ros-args', '--params-file', str(path)], capture_output=True,
+                       text=True, timeout=120, env=dict(os.environ, TMPDIR=str(temp)))
+    assert r.returncode == 2, r.stderr[-2000:]
+    assert r.stderr.splitlines() == [r.stderr.strip()], r.stderr
+    assert r.stderr.startswith(f'{executable}: error: ') and str(path) in r.stderr
+    assert list(temp.iterdir()) == []

@@ -33,7 +33,6 @@ import time
 
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
-from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, String
 
@@ -44,7 +43,8 @@ from swarm_polar.nodes.rejections import Rejections
 from swarm_polar.nodes import convert
 from swarm_polar.nodes import params as node_params
 from swarm_polar.nodes import qos, wire
-from swarm_polar.nodes.runtime import die_with_parent, keep_freed_memory, run_nodes
+from swarm_polar.nodes.runtime import command_line, die_with_parent, keep_freed_memory, \
+    run_nodes
 from swarm_polar.recording import mcap_io
 from swarm_polar.recording.run_layout import stamp_ns, StepRecorder
 
@@ -253,7 +253,7 @@ def main(argv=None):
     parser.add_argument('--force', action='store_true', help='overwrite an existing file')
     parser.add_argument('--topics', nargs='*', default=[], metavar='TOPIC',
                         help='more topics to record (glob patterns allowed)')
-    args = parser.parse_args(remove_ros_args(argv)[1:])
+    args = parser.parse_args(command_line(argv, 'metrics'))
     die_with_parent()
     keep_freed_memory()
     nodes = []

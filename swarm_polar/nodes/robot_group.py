@@ -10,11 +10,9 @@ StepBatch: the robots whose step is ready are evaluated in one vectorised call.
 import argparse
 import sys
 
-from rclpy.utilities import remove_ros_args
-
 from swarm_polar.graph import parse_indices, robot_name
 from swarm_polar.nodes.robot import BATCH_IDLE, RobotNode, StepBatch
-from swarm_polar.nodes.runtime import die_with_parent, run_nodes
+from swarm_polar.nodes.runtime import command_line, die_with_parent, run_nodes
 
 
 def main(argv=None):
@@ -24,7 +22,7 @@ def main(argv=None):
     parser.add_argument('--indices', required=True, type=parse_indices)
     parser.add_argument('--lean', action='store_true',
                         help='no parameter services, no rosout (less memory)')
-    args = parser.parse_args(remove_ros_args(argv)[1:])
+    args = parser.parse_args(command_line(argv, 'robot_group'))
     die_with_parent()
     batch = StepBatch(idle=BATCH_IDLE if len(args.indices) > 1 else None)
     return run_nodes(lambda: [RobotNode(namespace='/' + robot_name(i), lean=args.lean,

@@ -11,6 +11,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
+from rclpy.utilities import remove_ros_args
 
 from swarm_polar import guard
 from swarm_polar.core.errors import SwarmPolarError
@@ -73,9 +74,34 @@ def catch_signals(patient=False):
     return stop
 
 
+def check_params_files(argv: list[str]) -> None:
+    """Read every --params-file of a command line: InputError (one line) for a bad one."""
+    from swarm_polar.core.params_file import read_sections
+    for k, arg in enumerate(argv[:-1]):
+        if arg == '--params-file':
+            read_sections(argv[k + 1])
+
+
+def command_line(argv: list[str], label: str) -> list[str]:
+    """A node's own arguments (the ROS ones removed); exit 2 with one line for a bad params
+    file, which rclpy's parser would report with a traceback."""
+    try:
+        check_params_files(argv)
+    except SwarmPolarError as err:
+        print(f'{label}: error: {err}', file=sys.stderr)
+        raise SystemExit(2) from None
+    return remove_ros_args(argv)[1:]
+
+
 def _guard(args, label):
-    """The foreign-traffic guard's profile for this process (warns when it is off)."""
-    shield = guard.prepare(list(sys.argv if args is None else args))
+    """
+    Check the params files on the command line (rclpy's init would raise a traceback for a
+    missing one), then give this process the foreign-traffic guard's profile (warns when it is
+    off). SwarmPolarError for a bad file, before anything is written.
+    """
+    argv = list(sys.argv if args is None else args)
+    check_params_files(argv)
+    shield = guard.prepare(argv)
     if shield != 'on':
         print(f'{label}: warning: foreign-traffic guard {shield}', file=sys.stderr)
 
@@ -118,7 +144,11 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
         the Jazzy demos, 130 for a node whose work it cut short (the world before the end)
     :returns: exit status: 0, `interrupted`, or 2 for bad parameters
     """
-    _guard(args, label)
+    try:
+        _guard(args, label)
+    except SwarmPolarError as err:
+        print(f'{label}: error: {err}', file=sys.stderr)
+        return 2
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = catch_signals(patient)
     nodes = []
