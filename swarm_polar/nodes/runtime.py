@@ -93,17 +93,22 @@ def command_line(argv: list[str], label: str) -> list[str]:
     return remove_ros_args(argv)[1:]
 
 
-def _guard(args, label):
+def _guard(args, label) -> bool:
     """
     Check the params files on the command line (rclpy's init would raise a traceback for a
     missing one), then give this process the foreign-traffic guard's profile (warns when it is
-    off). SwarmPolarError for a bad file, before anything is written.
+    off). False, after one line, for a bad file: nothing is written then.
     """
     argv = list(sys.argv if args is None else args)
-    check_params_files(argv)
-    shield = guard.prepare(argv)
+    try:
+        check_params_files(argv)
+        shield = guard.prepare(argv)
+    except SwarmPolarError as err:
+        print(f'{label}: error: {err}', file=sys.stderr)
+        return False
     if shield != 'on':
         print(f'{label}: warning: foreign-traffic guard {shield}', file=sys.stderr)
+    return True
 
 
 def _executor_for(nodes):
@@ -144,10 +149,7 @@ def run_nodes(build, args=None, until=None, label='swarm_polar', patient=False,
         the Jazzy demos, 130 for a node whose work it cut short (the world before the end)
     :returns: exit status: 0, `interrupted`, or 2 for bad parameters
     """
-    try:
-        _guard(args, label)
-    except SwarmPolarError as err:
-        print(f'{label}: error: {err}', file=sys.stderr)
+    if not _guard(args, label):
         return 2
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = catch_signals(patient)
