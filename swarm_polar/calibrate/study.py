@@ -18,8 +18,11 @@ study holds when the worker joins). Ctrl-C: trials in flight are
 marked failed; every trial told before stays in the storage.
 """
 
+import contextlib
 import math
 import multiprocessing
+import signal
+import threading
 from collections.abc import Callable
 
 import optuna
@@ -89,17 +92,43 @@ def suggest(trial: optuna.Trial, dim: Dimension) -> float:
     return trial.suggest_float(dim.name, dim.low, dim.finite_high, log=dim.log)
 
 
+@contextlib.contextmanager
+def _uninterrupted():
+    """Hold Ctrl-C back while optuna writes its storage, and raise it afterwards: inside the
+    journal file's lock release it left a FileNotFoundError (a traceback) instead."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
+
+
 def run_generation(study: optuna.Study, spec: Spec, size: int,
                    label: Callable | None = None) -> int:
     """Ask `size` trials, evaluate them as one batch, tell them; returns how many were told."""
-    asked = [study.ask() for _ in range(size)]
+    with _uninterrupted():
+        asked = [study.ask() for _ in range(size)]
     try:
-        trials = [{d.name: suggest(t, d) for d in spec.space} for t in asked]
+        with _uninterrupted():
+            trials = [{d.name: suggest(t, d) for d in spec.space} for t in asked]
         measured = evaluate.evaluate(spec, trials, progress=label)
     except BaseException:
-        for t in asked:
-            study.tell(t, state=TrialState.FAIL)
+        with _uninterrupted():
+            for t in asked:
+                study.tell(t, state=TrialState.FAIL)
         raise
+    with _uninterrupted():
+        return _tell(study, spec, asked, trials, measured)
+
+
+def _tell(study, spec, asked, trials, measured):
+    """Tell the evaluated trials, with what was measured; how many."""
     for t, params, m in zip(asked, trials, measured, strict=True):
         loss = evaluate.losses(spec, m)
         t.set_user_attr('parameters', {k: _plain(v) for k, v in params.items()})
