@@ -20,7 +20,8 @@ participants (docs/ARCHITECTURE.md, "Threat model").
 
 The profile comes from the spawner (its localhost profile carries the same entries) or, when a
 node is started on its own with no Fast DDS profile, from `prepare`, which writes one for the
-run's N robots before rclpy starts. SWARM_POLAR_GUARD=0 turns it off (plain ROS 2 QoS, e.g. to
+run's N robots before rclpy starts. SWARM_POLAR_GUARD=0 turns it off, the spawner's profile
+included (plain ROS 2 QoS, e.g. to
 `ros2 topic echo` a robot's topic without the profile; `swarm-polar dds-profile` writes the
 profile for such tools).
 """
@@ -82,8 +83,8 @@ ONE_HOST_HEARTBEAT = 500_000_000
 ONE_HOST_NACK_SUPPRESSION = 250_000_000
 _ONE_HOST_TIMES = _times(heartbeatPeriod=ONE_HOST_HEARTBEAT,
                          nackSupressionDuration=ONE_HOST_NACK_SUPPRESSION)
-_ENTRY = ('    <{kind} profile_name="/{robot}/{topic}"><qos><ownership><kind>EXCLUSIVE</kind>'
-          '</ownership></qos>{times}</{kind}>')
+_ENTRY = '    <{kind} profile_name="/{robot}/{topic}">{qos}{times}</{kind}>'
+_EXCLUSIVE = '<qos><ownership><kind>EXCLUSIVE</kind></ownership></qos>'
 _WRITER = '    <data_writer profile_name="{topic}">{times}</data_writer>'
 _DOCUMENT = """<?xml version="1.0" encoding="UTF-8" ?>
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
@@ -100,9 +101,16 @@ _DOCUMENT = """<?xml version="1.0" encoding="UTF-8" ?>
 """
 
 
-def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
+def enabled(env=None) -> bool:
+    """Whether the guard is on in env (os.environ): unless SWARM_POLAR_GUARD=0."""
+    return (os.environ if env is None else env).get(GUARD_ENV) != '0'
+
+
+def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT,
+            exclusive: bool = True) -> str:
     """
-    The XML profiles of every robot topic's writers and readers: EXCLUSIVE ownership, and
+    The XML profiles of every robot topic's writers and readers: EXCLUSIVE ownership (unless
+    not `exclusive`: the guard turned off, the timing entries kept, no MARKER), and
     the writers' heartbeat period [ns]: a sample lost on a lossy link is then repaired within
     about that, not the default 3 s, which stalled a lockstep step at every loss, with no
     wait before the reader's NACK and the writer's resend. The spawner's localhost profile
@@ -113,9 +121,9 @@ def entries(robots: int, heartbeat: int | None = OFF_HOST_HEARTBEAT) -> str:
         times = {'data_writer': _writer_times(heartbeat), 'data_reader': _READER_TIMES}
     else:
         times = {'data_writer': _ONE_HOST_TIMES} if robots <= ONE_HOST_TIMERS_ROBOTS else {}
-    return '\n'.join([f'    {MARKER}'] + [
+    return '\n'.join([f'    {MARKER}' if exclusive else ''] + [
         _ENTRY.format(kind=kind, robot=graph.robot_name(i), topic=topic,
-                      times=times.get(kind, ''))
+                      qos=_EXCLUSIVE if exclusive else '', times=times.get(kind, ''))
         for i in range(robots) for topic in ROBOT_TOPICS
         for kind in ('data_writer', 'data_reader')])
 
@@ -158,7 +166,7 @@ def prepare(argv: list[str], env: dict | None = None) -> str:
     Writes a profile for the run's robots when no Fast DDS profile is set.
     """
     env = os.environ if env is None else env
-    if env.get(GUARD_ENV) == '0':
+    if not enabled(env):
         return f'off: {GUARD_ENV}=0'
     path = env.get(PROFILES_ENV)
     if path:

@@ -154,13 +154,13 @@ def shared_memory_sizes(robots: int, columns: int, free: int | None = None) -> t
 
 
 def localhost_profile(shared_memory, announce, robots=0, ports=None,
-                      columns=len(graph.RAB_COLUMNS), world=True):
+                      columns=len(graph.RAB_COLUMNS), world=True, exclusive=True):
     """
     The spawner's Fast DDS profile (see above): UDP on 127.0.0.1 with big buffers, announcing
     to the first PEERS participant ports or to the given `ports`, shared memory if asked (the
     readings' segment if for the `world`, else SHM_SEGMENT), the longer initial announcements
     if asked, the swarm writers' heartbeat, and the foreign-traffic guard's entries for the
-    run's robots (swarm_polar/guard.py).
+    run's robots (swarm_polar/guard.py; without their EXCLUSIVE ownership if not `exclusive`).
     """
     count, period = ANNOUNCEMENTS
     segment, port_queue = shared_memory_sizes(robots, columns) if shared_memory else (0, 0)
@@ -169,7 +169,7 @@ def localhost_profile(shared_memory, announce, robots=0, ports=None,
                 if ports is not None else _PEER.format(port=''))
     return _PROFILE.format(
         peers=PEERS, locators=locators,
-        guard=guard.entries(robots, heartbeat=None) if robots else '',
+        guard=guard.entries(robots, heartbeat=None, exclusive=exclusive) if robots else '',
         buffer=guard.SOCKET_BUFFER,
         shm_descriptor=_SHM_DESCRIPTOR.format(segment=segment, port_queue=port_queue)
         if shared_memory else '',
@@ -191,7 +191,8 @@ def use_localhost_profile(env, path, shared_memory, announce, robots=0, ports=No
             or any(env.get(k) for k in OFF_HOST):
         return False
     with open(path, 'w') as stream:
-        stream.write(localhost_profile(shared_memory, announce, robots, ports, columns, world))
+        stream.write(localhost_profile(shared_memory, announce, robots, ports, columns, world,
+                                       exclusive=guard.enabled(env)))
     env[PROFILES_ENV] = path
     env[RANGE_ENV] = 'SYSTEM_DEFAULT'
     return True

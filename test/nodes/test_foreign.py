@@ -29,7 +29,11 @@ rclpy.init()
 node = rclpy.create_node('intruder')
 topic = sys.argv[1]
 pub = node.create_publisher(Twist if topic.endswith('cmd_vel') else Float64MultiArray, topic, 10)
+matched = 0
 for k in range(100000):
+    if pub.get_subscription_count() > matched:   # DDS's matched readers of its writer
+        matched = pub.get_subscription_count()
+        print(f'matched {matched}', flush=True)
     if topic.endswith('cmd_vel'):
         msg = Twist()
         msg.linear.x = 0.4 if k % 2 else math.nan
@@ -48,9 +52,16 @@ def _start(ros_env, out, *extra):
                             text=True)
 
 
-@pytest.mark.parametrize('topic', ['/robot_0/cmd_vel', '/robot_0/rab'])
-def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
-    intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, topic], env=ros_env)
+@pytest.mark.parametrize('topic, guarded', [('/robot_0/cmd_vel', True),
+                                            ('/robot_0/rab', True),
+                                            ('/robot_0/cmd_vel', False)])
+def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic, guarded):
+    # guarded False is the negative control: with SWARM_POLAR_GUARD=0 the same intruder is
+    # matched, its NaNs are rejected and its commands move robot 0 off the batch run.
+    if not guarded:
+        ros_env = dict(ros_env, **{guard.GUARD_ENV: '0'})
+    intruder = subprocess.Popen([sys.executable, '-c', INTRUDER, topic], env=ros_env,
+                                stdout=subprocess.PIPE, text=True)
     time.sleep(1.5)                     # on the domain before the swarm
     # The world's graph shows a participant that was there before it only 1-3 s after the
     # world started (at one of that participant's announcements): the run must outlast that,
@@ -61,13 +72,19 @@ def test_an_intruder_changes_no_trajectory(tmp_path, ros_env, topic):
     finally:
         reap(intruder)
         reap(proc)
+    matches = intruder.stdout.read().split()
     assert proc.returncode == 0, err[-3000:]
     ros = json.loads((tmp_path / 'ros.json').read_text())['runs'][0]
     ref = batch(ROOT / 'config' / 'aggregation.yaml', '--robots', '6', '--seed', '5',
                 '--iterations', '4000', json_path=tmp_path / 'batch.json')['runs'][0]
-    assert np.array_equal(np.array(ros['final_postures']), np.array(ref['final_postures']))
-    assert ros['rejected_messages'] == 0          # its NaN commands never reached the world
+    same = np.array_equal(np.array(ros['final_postures']), np.array(ref['final_postures']))
     assert [(i['topic'], i['node']) for i in ros['intruders']] == [(topic, '/intruder')]
+    if not guarded:
+        assert matches == ['matched', '1'] and ros['rejected_messages'] > 0 and not same
+        return
+    assert matches == []                          # its writer never matched a swarm reader
+    assert same
+    assert ros['rejected_messages'] == 0          # its NaN commands never reached the world
     assert f'intruder on {topic}: node /intruder' in err
 
 
@@ -129,3 +146,13 @@ def test_the_scan_tells_the_swarms_own_nodes_from_foreign_ones():
                ('world', '/robot_1'), ('robot', '/')]
     assert [intruders.swarm_node(*n) for n in own] == [True] * 3
     assert [intruders.swarm_node(*n) for n in foreign] == [False] * 5
+
+
+def test_the_spawners_profile_carries_the_guard_unless_it_is_turned_off(tmp_path):
+    from swarm_polar.spawner import dds
+    for extra, guarded in (({}, True), ({guard.GUARD_ENV: '0'}, False)):
+        env = {dds.RANGE_ENV: 'LOCALHOST', **extra}
+        assert dds.use_localhost_profile(env, tmp_path / 'p.xml', False, False, robots=2)
+        text = (tmp_path / 'p.xml').read_text()
+        assert ('EXCLUSIVE' in text) == guarded and (guard.MARKER in text) == guarded
+        assert '<data_writer profile_name="/robot_1/cmd_vel">' in text   # timing entries stay
