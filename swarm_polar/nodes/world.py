@@ -119,6 +119,7 @@ class WorldNode(Node):
         self.sent_at = 0.0
         self.compass_sent = [None] * n   # this step's compass bytes of each robot (keepalive)
         self.stalls = 0                  # sends that held the world up (check_send)
+        self.early = 0                   # lockstep: commands dropped as sent before readings
         self.started_at = time.monotonic()
         self.run_started = None
         self.applied = np.zeros((n, 2))
@@ -317,7 +318,10 @@ class WorldNode(Node):
         self.compass_sent = compasses
         imu_pubs, rab_pubs, clock = self.imu_pubs, self.rab_pubs, time.monotonic
         slowest, late = 0.0, -1
+        lockstep = self.stepping.first_answer_wins
         for i in live:
+            if lockstep:
+                self.early += self.drop_early(i)
             began = clock()
             imu_pubs[i].publish(compasses[i])
             rab_pubs[i].publish(tables[i])
@@ -328,6 +332,19 @@ class WorldNode(Node):
         # shared-memory port, up to 3 s) delays the readings of the robots after it too.
         self.sent_at = clock()
         self.check_send(late, slowest, 'readings')
+
+    def drop_early(self, i):
+        """
+        Take and drop what robot i sent before its readings of this step go out: in lockstep
+        it cannot be the step's answer. It is a stop: the robot went stale while a send to
+        another robot held the world's thread (check_send), and it came in meanwhile. The
+        executor finds nothing left to take. Returns the messages dropped.
+        """
+        dropped = 0
+        for sub in (self.cmd_subs[i], *self.payload_subs[i:i + 1]):
+            while sub.handle.take_message(sub.msg_type, True) is not None:
+                dropped += 1
+        return dropped
 
     def resend_compass(self, i):
         """Send robot i its compass of the current step again (the lockstep keepalive)."""
@@ -340,9 +357,8 @@ class WorldNode(Node):
         Sending robot i its `what` held the world's thread for `seconds`: reported when that
         is more than SEND_STALL. Fast DDS waited on a process there (over shared memory, one
         stopped inside a send or receive holds the port's lock). No keepalive went out
-        meanwhile, so robots may have gone stale, and in lockstep the stop of a robot whose
-        readings were still to come can become its answer (docs/ARCHITECTURE.md, "Known
-        limit").
+        meanwhile, so robots may have gone stale and stopped; in lockstep drop_early drops
+        those stops (docs/ARCHITECTURE.md, "Stepping and failures").
         """
         if seconds <= SEND_STALL:
             return
@@ -399,6 +415,7 @@ class WorldNode(Node):
         self.event('finished', ok=ok, failed=failed, rejected=self.rejected,
                    rejected_by_cause=self.rejections.by_cause(),
                    intruders=self.intruders.found, send_stalls=self.stalls,
+                   early_commands=self.early,
                    wall_seconds=wall, final_postures=self.poses.tolist(),
                    **self.stepping.timing())
         rate = self.step_index / wall if wall > 0 else math.inf

@@ -246,6 +246,7 @@ def write_summary(path, params, monitor, crashed, interrupted=False):
     record['rejected_by_cause'] = end.get('rejected_by_cause', {})
     record['intruders'] = end.get('intruders', [])
     record['send_stalls'] = end.get('send_stalls', 0)
+    record['early_commands'] = end.get('early_commands', 0)
     record['steps'] = end['step']
     period = {k: end[k] for k in ('period_mean', 'period_std', 'period_max', 'period_p95',
                                   'period_target', 'period_overruns', 'late_commands')

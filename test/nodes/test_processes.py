@@ -13,7 +13,7 @@ import numpy as np
 import psutil
 import pytest
 from helpers import batch, clock_reached, kill_robots, new_domain, reap, ROOT, run_pausing, spawn
-from helpers import SPAWN, zombie_segments
+from helpers import assert_same_bits, SPAWN, zombie_segments
 
 from swarm_polar.core import metrics
 from swarm_polar.core.params import SwarmParams
@@ -112,22 +112,18 @@ def test_a_robot_process_paused_for_a_while_changes_no_trajectory(tmp_path, ros_
     # (The pause stays under 1 s, Fast DDS's shared-memory port health timeout: a longer stall
     # of a robot's own process can lose its readings until a reliable repair, and its stop
     # then is its step's answer. A process stopped inside a shared-memory send or receive can
-    # also hold up the world's send to it, and with it every keepalive: the world reports that
-    # as a stall, in a few runs in a hundred here, and the test then runs once more;
-    # docs/ARCHITECTURE.md.)
+    # also hold up the world's send to it, a few runs in a hundred: the robots whose readings
+    # come after it go stale and stop, and the world drops those stops, which came before
+    # their readings; docs/ARCHITECTURE.md.)
     config = ROOT / 'config' / 'aggregation.yaml'
     options = ['--robots', '10', '--seed', '5', '--iterations', '600']
-    for _ in range(2):
-        lines, ros = _run_pausing_robots_4_to_6(tmp_path, ros_env, config, options)
-        if ros['send_stalls'] == 0:
-            break
-    assert ros['send_stalls'] == 0, 'the world was held up in two runs'
+    lines, ros = _run_pausing_robots_4_to_6(tmp_path, ros_env, config, options)
     end = next(k for k, line in enumerate(lines) if '[world]: finished' in line)
-    assert not [line for line in lines[:end] if 'sensing stale' in line], lines[:end][-40:]
+    stale = [line for line in lines[:end] if 'sensing stale' in line]
+    assert not stale or ros['send_stalls'] > 0, lines[:end][-40:]
     ref = batch(config, *options, json_path=tmp_path / 'batch.json')['runs'][0]
     assert ros['failed'] == []
-    final, expected = np.array(ros['final_postures']), np.array(ref['final_postures'])
-    assert np.abs(final[:, :2] - expected[:, :2]).max() <= 1e-9
+    assert_same_bits(np.array(ros['final_postures']), np.array(ref['final_postures']))
 
 
 def _run_pausing_robots_4_to_6(tmp_path, ros_env, config, options):

@@ -90,15 +90,16 @@ def _spin(executor, until, timeout=10.0):
 class FakeRobot(Node):
     """Answers every step of robot_0 with a scripted command."""
 
-    def __init__(self, ctx, commands, silent_for=0.0):
-        super().__init__('fake', context=ctx)
+    def __init__(self, ctx, commands, silent_for=0.0, robot=0):
+        super().__init__(f'fake_{robot}', context=ctx)
         self.commands = list(commands)
         self.silent_for = silent_for   # s from its first reading in which it does not answer
         self.first_reading = None
         self.steps = 0
-        self.pub = self.create_publisher(Twist, 'robot_0/cmd_vel', QOS)
-        self.create_subscription(Float64MultiArray, 'robot_0/rab', self.on_rab, QOS)
-        self.create_subscription(Imu, 'robot_0/imu', lambda m: None, QOS)
+        name = graph.robot_name(robot)
+        self.pub = self.create_publisher(Twist, f'{name}/cmd_vel', QOS)
+        self.create_subscription(Float64MultiArray, f'{name}/rab', self.on_rab, QOS)
+        self.create_subscription(Imu, f'{name}/imu', lambda m: None, QOS)
         self.events = []
         self.create_subscription(String, 'swarm/events',
                                  lambda m: self.events.append(json.loads(m.data)), EVENTS_QOS)
@@ -212,13 +213,53 @@ def test_a_keepalive_that_holds_the_world_up_is_reported(ctx):
     world.destroy_node()
 
 
-def _finish(ctx, world, fake):
-    """Spin the world and a FakeRobot until the world's 'finished' event; its 'failed' events."""
+class _StopsRobot1:
+    """Robot 0's readings publisher, held up at one send while robot 1 stops (robot 1's
+    readings come after robot 0's: it went stale meanwhile, as robots behind a stopped
+    process's shared-memory port do)."""
+
+    def __init__(self, publisher, robot_1, at):
+        self.publisher, self.robot_1, self.at, self.count = publisher, robot_1, at, 0
+
+    def publish(self, msg):
+        self.count += 1
+        if self.count == self.at:
+            self.robot_1.pub.publish(Twist())   # its stop: a zero Twist
+            time.sleep(0.2)                     # delivered before its readings go out
+        self.publisher.publish(msg)
+
+    def __getattr__(self, name):
+        return getattr(self.publisher, name)
+
+
+@pytest.mark.parametrize('dropping', [True, False])
+def test_a_stop_sent_before_its_robots_readings_is_no_lockstep_answer(ctx, dropping):
+    # The stop came in while the world's thread was held in a send to robot 0; robot 1 then
+    # gets its readings and answers. Its answer moves it, not the stop: with drop_early
+    # turned off (the negative control) the stop was taken as its answer.
+    fakes = [FakeRobot(ctx, [(0.1, 0.0)], robot=0), FakeRobot(ctx, [(0.4, 0.0)], robot=1)]
+    world = _world(ctx, robots=2, iterations=4)
+    world.rab_pubs[0] = _StopsRobot1(world.rab_pubs[0], fakes[1], at=3)
+    if not dropping:
+        world.drop_early = lambda i: 0
+    applied = []
+    advance = world.advance
+    world.advance = lambda: (applied.append(world.command[1, 0]), advance())
+    assert _finish(ctx, world, *fakes) == [] and world.ok
+    assert applied == ([0.4] * 4 if dropping else [0.4, 0.4, 0.0, 0.4])
+    [end] = [e for e in fakes[0].events if e['event'] == 'finished']
+    assert end['early_commands'] == (1 if dropping else 0)
+
+
+def _finish(ctx, world, *fakes):
+    """Spin the world and FakeRobots until the world's 'finished' event; the first fake's
+    'failed' events."""
+    fake = fakes[0]
     ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(world)
-    ex.add_node(fake)
+    for node in (world, *fakes):
+        ex.add_node(node)
     assert _spin(ex, lambda: any(e['event'] == 'finished' for e in fake.events), timeout=30)
-    _close(ex, world, fake)
+    _close(ex, world, *fakes)
     return [e for e in fake.events if e['event'] == 'failed']
 
 
