@@ -251,21 +251,36 @@ class Hosts:
         subprocess.run(['ip', 'netns', 'exec', self.names[k], 'nft', '-f', '-'], input=script,
                        check=True, capture_output=True, text=True)
 
+    def counters(self, k, table):
+        """The packet counters of host k's nftables `table`, rule by rule in order."""
+        out = subprocess.run(['ip', 'netns', 'exec', self.names[k], 'nft', '-j', 'list', 'table',
+                              'inet', table], check=True, capture_output=True, text=True).stdout
+        rules = [item['rule'] for item in json.loads(out)['nftables'] if 'rule' in item]
+        return [next(e['counter']['packets'] for e in rule['expr'] if 'counter' in e)
+                for rule in rules]
+
     def loss(self, k, percent):
-        """Drop `percent`% of the packets host k receives from the others, at random."""
+        """Drop `percent`% of the packets host k receives from the others, at random; counted
+        (counters(k, 'faults'): [received, dropped])."""
         self.nft(k, 'table inet faults {\n chain input { type filter hook input priority 0;\n'
-                    f'  iifname != "lo" numgen random mod 100 < {int(percent)} drop\n }}\n}}\n')
+                    '  iifname != "lo" counter\n'
+                    f'  iifname != "lo" numgen random mod 100 < {int(percent)} counter drop\n'
+                    ' }\n}\n')
 
     def partition(self, k):
-        """Cut host k off: every packet to or from another host is dropped."""
+        """Cut host k off: every packet to or from another host is dropped (counted)."""
         self.nft(k, 'table inet cut {\n'
-                    ' chain input { type filter hook input priority 0; iifname != "lo" drop; }\n'
-                    ' chain output { type filter hook output priority 0; oifname != "lo" drop; }\n'
+                    ' chain input { type filter hook input priority 0;'
+                    ' iifname != "lo" counter drop; }\n'
+                    ' chain output { type filter hook output priority 0;'
+                    ' oifname != "lo" counter drop; }\n'
                     '}\n')
 
     def heal(self, k):
-        """Undo partition(k)."""
+        """Undo partition(k); returns the packets it dropped, [in, out]."""
+        dropped = self.counters(k, 'cut')
         self.nft(k, 'delete table inet cut\n')
+        return dropped
 
 
 def zombie_segments():

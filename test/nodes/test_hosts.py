@@ -119,6 +119,10 @@ def test_lockstep_across_three_hosts_equals_the_batch_run(hosts, tmp_path, disco
     finally:
         if server is not None:
             reap(server)
+    for k in range(3 if loss else 0):      # the loss happened: each host dropped ~5%
+        received, dropped = hosts.counters(k, 'faults')
+        assert dropped > 0 and 0.5 * loss < 100 * dropped / received < 2 * loss, (received,
+                                                                                 dropped)
     ros = doc['runs'][0]
     ref = batch(CONFIG, '--robots', '6', '--seed', '3', '--iterations', '400',
                 json_path=tmp_path / 'batch.json')['runs'][0]
@@ -126,16 +130,25 @@ def test_lockstep_across_three_hosts_equals_the_batch_run(hosts, tmp_path, disco
     assert np.array_equal(np.array(ros['final_postures']), np.array(ref['final_postures']))
 
 
-def test_a_partitioned_robot_host_fails_its_robots_in_lockstep(hosts, tmp_path):
-    def cut_for_five_seconds():
-        time.sleep(1.0)                    # a second into the run (65 steps/s: 2000 steps ~30 s)
+def _cut_for_five_seconds(hosts, after, dropped):
+    """A during() for _run: host 2 cut off for 5 s, `after` s into the run; what the cut
+    dropped, [in, out], goes to `dropped`."""
+    def cut():
+        time.sleep(after)
         hosts.partition(2)
         time.sleep(5.0)
-        hosts.heal(2)
+        dropped.extend(hosts.heal(2))
+    return cut
+
+
+def test_a_partitioned_robot_host_fails_its_robots_in_lockstep(hosts, tmp_path):
+    dropped = []                           # a second into the run (65 steps/s: 2000 ~30 s)
+    cut_for_five_seconds = _cut_for_five_seconds(hosts, 1.0, dropped)
 
     err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '2000',
                     '--set', 'deadline=2.0', during=cut_for_five_seconds)
     run = doc['runs'][0]
+    assert min(dropped) > 0, dropped                     # the cut dropped both ways
     assert run['failed'] == [3, 4, 5], err[-3000:]       # host 2's robots, as if killed
     assert run['steps'] == 2000                          # and the run went on to its end
     assert 'failed robots: [3, 4, 5]' in err
@@ -154,15 +167,13 @@ def _longest(mask):
 
 
 def test_a_partitioned_robot_host_stops_and_rejoins_in_realtime(hosts, tmp_path):
-    def cut_for_five_seconds():
-        time.sleep(3.0)                    # a few seconds into the run (90 steps: 20 s)
-        hosts.partition(2)
-        time.sleep(5.0)
-        hosts.heal(2)
+    dropped = []                           # a few seconds into the run (90 steps: 20 s)
+    cut_for_five_seconds = _cut_for_five_seconds(hosts, 3.0, dropped)
 
     err, doc = _run(hosts, _env(hosts, 'multicast'), tmp_path, '--iterations', '90',
                     '--set', 'mode=realtime', '--set', 'deadline=10.0',
                     '--behaviour', 'rendezvous', record=True, during=cut_for_five_seconds)
+    assert min(dropped) > 0, dropped                     # the cut dropped both ways
     assert doc['runs'][0]['failed'] == [], err[-3000:]   # nobody was failed: they rejoined
     # Host 2's three robots went on their last commands (late) for most of the cut.
     assert doc['runs'][0]['realtime']['late_commands'] >= 3 * int(3.0 / 0.22)
