@@ -203,22 +203,25 @@ def test_sigterm_to_the_spawner_stops_even_a_child_that_cannot_act_on_signals(ro
                 pass
 
 
-def test_ctrl_c_in_realtime_writes_the_summary_of_the_steps_so_far(tmp_path, ros_env):
+@pytest.mark.parametrize('mode', ['lockstep', 'realtime'])
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_or_sigterm_writes_the_summary_of_the_steps_so_far(tmp_path, ros_env, mode,
+                                                                   signum):
     out = tmp_path / 'rt.json'
     cmd = SPAWN + ['--params-file', str(ROOT / 'config' / 'rendezvous.yaml'), '--with-world',
-                   '--robots', '4', '--processes', '2', '--set', 'mode=realtime',
-                   '--set', 'realtime_factor=4', '--record', str(tmp_path / 'rt.mcap'),
-                   '--json', str(out)]
+                   '--robots', '4', '--processes', '2', '--set', f'mode={mode}',
+                   '--set', 'realtime_factor=4', '--iterations', '1000000',
+                   '--record', str(tmp_path / 'rt.mcap'), '--json', str(out)]
     proc = subprocess.Popen(cmd, env=ros_env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.PIPE, text=True)
     try:
         assert clock_reached(2.0)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(signum)
         _, err = proc.communicate(timeout=20)
         assert proc.returncode == 130, err[-2000:]
         assert 'exited with status' not in err, err[-2000:]   # every child: 0 or 130
         run = json.loads(out.read_text())['runs'][0]
-        assert run['interrupted'] and 2.0 / 0.22 <= run['steps'] < 2000
+        assert run['interrupted'] and 2.0 / 0.22 <= run['steps'] < 1000000
         assert len(run['final_postures']) == 4 and run['failed'] == []
         assert run['landmarks'] == [list(scenarios.landmarks(
             SwarmParams(behaviour='rendezvous', robots=4), 0)[0])]
