@@ -39,18 +39,22 @@ def test_300_robots_in_3_processes_equal_the_batch_engine(tmp_path, ros_env):
 
 def test_1000_robots_in_realtime_are_recorded_every_step(tmp_path, ros_env):
     # 1000 robots through real nodes in realtime, recorded every step, with the default
-    # deadline (5 s): no healthy robot may be failed. Measured: 100-step runs beside one and
+    # deadline (5 s): no healthy robot may be failed. The run outlasts start_timeout, so that a
+    # robot that never answered would have been failed. Measured: 100-step runs beside one and
     # two busy loops (the machine's 2 cores taken), period at most 0.27 s, none failed.
-    steps, path = 30, tmp_path / 'run.mcap'
+    steps, path, start_timeout = 190, tmp_path / 'run.mcap', 35.0
     r, ros = spawn(ros_env, '--params-file', str(CONFIG), '--with-world', '--robots', '1000',
                    '--processes', '4', '--iterations', str(steps), '--set', 'mode=realtime',
-                   '--record', str(path), '--quiet', timeout=600,
-                   json_path=tmp_path / 'ros.json')
+                   '--set', f'start_timeout={start_timeout}', '--record', str(path), '--quiet',
+                   timeout=600, json_path=tmp_path / 'ros.json')
     assert r.returncode == 0, r.stderr[-3000:]
     run = ros['runs'][0]
     why = [line for line in r.stderr.splitlines() if ' failed at step ' in line]
     assert run['steps'] == steps and run['failed'] == [], (len(why), why[:5], why[-5:])
     assert run['realtime']['period_target'] == 0.22
+    assert steps * run['realtime']['period_mean'] > start_timeout + 5.0
+    # Late commands (a robot moving on its previous command) stay under 10% of robot-steps.
+    assert run['realtime']['late_commands'] < 0.1 * steps * 1000, run['realtime']
     counts = collections.Counter()
     with open(path, 'rb') as stream:
         for _, channel, message in make_reader(stream).iter_messages():
@@ -58,6 +62,9 @@ def test_1000_robots_in_realtime_are_recorded_every_step(tmp_path, ros_env):
     for topic in ('/clock', '/swarm/poses', '/swarm/metrics', '/tf'):
         assert counts[topic] == steps + 1, (topic, counts)
     assert counts['/swarm/commands'] == steps
+    poses = replay.load(str(path))['poses']
+    moved = np.linalg.norm(poses[-1, :, :2] - poses[0, :, :2], axis=-1)
+    assert moved.min() > 0.0, np.count_nonzero(moved == 0.0)   # every robot moved
 
 
 def test_a_robot_process_steps_behind_a_realtime_world_loses_no_readings(tmp_path, ros_env):
