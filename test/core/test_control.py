@@ -78,15 +78,31 @@ def test_lyapunov_function_never_increases(gains):
     assert np.all(values[-1][np.isfinite(values[-1])] < values[0][np.isfinite(values[-1])])
 
 
+def _vdot(state, k3_in_law):
+    """dV/dt of the closed loop at (3, n) states [x, y, theta] (goal at the origin, theta_d 0),
+    V with the gain k3 and the law's omega with k3_in_law (-k3: the paper's printed sign)."""
+    x, y, theta = state
+    rho, gamma, _ = control.polar_coordinates(x, y, theta)
+    v, omega = control.posture_law(rho, gamma, theta, 0.0, P.k1, P.k2, k3_in_law, eps=1e-9)
+    flow = np.array([v * np.cos(theta), v * np.sin(theta), omega])
+
+    def value(s):
+        return control.lyapunov(*control.polar_coordinates(*s), P.k3)
+    h = 1e-7
+    return (value(state + h * flow) - value(state - h * flow)) / (2 * h)
+
+
 def test_printed_sign_would_not_be_stable():
-    """With the paper's printed (gamma - k3 delta) V can increase: the ERRATA sign matters."""
-    k1, k2, k3 = P.k1, P.k2, P.k3
-    gamma, delta, rho = 0.3, 2.5, 0.2
-    v = k1 * rho * math.cos(gamma)
-    printed = k2 * gamma + k1 * control.sin_cos_over(gamma) * (gamma - k3 * delta)
-    vdot = (-rho * v * math.cos(gamma) + gamma * (v * math.sin(gamma) / rho - printed)
-            + k3 * delta * v * math.sin(gamma) / rho)
-    assert vdot > 0
+    """The implementation's law decreases V everywhere on a grid of states; with the paper's
+    printed (gamma - k3 delta), the same law with k3 negated, V increases somewhere."""
+    rho, gamma, delta = np.array(list(itertools.product(
+        np.geomspace(0.1, 6.0, 12), np.linspace(-2.9, 2.9, 15), np.linspace(-2.9, 2.9, 15)))).T
+    theta = wrap(delta - gamma)                      # the state with these polar coordinates
+    phi = wrap(delta + math.pi)                      # direction goal -> robot
+    grid = np.array([rho * np.cos(phi), rho * np.sin(phi), theta])
+    assert np.allclose(control.polar_coordinates(*grid)[2], delta)
+    assert _vdot(grid, P.k3).max() <= 1e-6
+    assert _vdot(grid, -P.k3).max() > 0.05
 
 
 def test_switching_law_inside_eps_turns_the_short_way():

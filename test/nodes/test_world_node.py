@@ -279,12 +279,15 @@ def test_realtime_gives_a_robot_start_timeout_for_its_first_command(ctx):
 def test_realtime_counts_the_steps_a_robot_answered_too_late(ctx):
     # Silent for five steps (shorter than deadline), the robot goes on with its last command
     # there: five late commands at least, and it is not failed.
+    # Three steps the world itself spends 0.1 s more on (a period of 0.055 s): each overran.
     fake = FakeRobot(ctx, [(0.5, 0.0)] * 5 + [(None, None)] * 5 + [(0.5, 0.0)])
     world = _world(ctx, iterations=30, **REALTIME)
+    advance = world.advance
+    world.advance = lambda: (world.step_index in (20, 23, 26) and time.sleep(0.1), advance())
     assert _finish(ctx, world, fake) == [] and world.ok
     timing = world.stepping.timing()
     assert 5 <= timing['late_commands'] < 15, timing
-    assert 0 <= timing['period_overruns'] <= 29
+    assert 3 <= timing['period_overruns'] and timing['period_max'] >= 0.1, timing
 
 
 def test_realtime_fails_a_robot_that_never_answers_at_start_timeout(ctx):
