@@ -22,7 +22,7 @@ world and the robots exchange bytes:
   template's offsets with struct/numpy (~2 us instead of ~10-25 us with the reader). Anything
   else goes the reader's way, so both paths give the same numbers.
 
-test/ros/test_wire.py reads every encoder's bytes back with rclpy's deserialize_message and
+test/nodes/test_wire.py reads every encoder's bytes back with rclpy's deserialize_message and
 feeds every decoder rclpy's serialize_message output, field for field (the bytes differ only in
 CDR padding, which rclpy leaves uninitialised and the writer zeroes). The field semantics are
 convert.py's.
