@@ -156,7 +156,8 @@ def cmd_paper(args):
 def cmd_calibrate(args):
     """Search the unreported parameters for a target (swarm_polar/calibrate/)."""
     from swarm_polar.calibrate import cli
-    return cli.run(args)
+    from swarm_polar.paper import targets
+    return cli.run(args, named={'paper': targets.spec})
 
 
 def cmd_dds_profile(args):

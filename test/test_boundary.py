@@ -1,6 +1,7 @@
 # Copyright 2026 swarm_polar contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Layering: core/, sim/ and paper/ never import ROS; only nodes/ touches message packages."""
+"""Layering: core/, sim/ and paper/ never import ROS; only nodes/ touches message packages;
+every import points down the layers."""
 
 import subprocess
 import sys
@@ -31,3 +32,72 @@ def test_no_source_outside_nodes_mentions_ros_packages():
         text = path.read_text()
         for name in ROS_MODULES:
             assert f'import {name}' not in text and f'from {name}' not in text, (rel, name)
+
+
+# The package's layers, lowest first (docs/ARCHITECTURE.md, "Layers"): a module imports from
+# its own layer and the ones below it only. SIDE modules (the package root's version, the
+# graph's contract, the guard's profiles, the machine's description) import nothing above core.
+LAYERS = ('core', 'sim', 'recording', 'calibrate', 'nodes', 'paper', 'entry')
+SIDE = ('graph', 'guard', 'machine', '')
+
+
+def _layer(module):
+    """The layer of a swarm_polar module ('entry' for cli, run_options, spawner), or None."""
+    parts = module.split('.')
+    if parts[0] != 'swarm_polar':
+        return None
+    top = parts[1] if len(parts) > 1 else ''
+    return top if top in LAYERS else f'side:{top}' if top in SIDE else 'entry'
+
+
+def _imported(tree, package=ROOT / 'swarm_polar'):
+    """Every swarm_polar module a module's syntax tree imports (under TYPE_CHECKING and inside
+    functions too); `from swarm_polar.x import y` names swarm_polar.x.y when y is a module."""
+    import ast
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for alias in node.names:
+                sub = f'{node.module}.{alias.name}'
+                path = package.joinpath(*sub.split('.')[1:])
+                yield sub if path.is_dir() or path.with_suffix('.py').exists() else node.module
+
+
+def upward_imports(module, source):
+    """The imports of `module` (given its source) that run up a layer."""
+    import ast
+    mine = _layer(module)
+    rank = {name: k for k, name in enumerate(LAYERS)}
+    found = []
+    for other in _imported(ast.parse(source)):
+        theirs = _layer(other)
+        if theirs is None or theirs == mine:
+            continue
+        if mine.startswith('side:'):
+            bad = theirs not in ('core',) and not theirs.startswith('side:')
+        else:
+            bad = not theirs.startswith('side:') and rank[theirs] > rank[mine]
+        if bad:
+            found.append(f'{module} ({mine}) imports {other} ({theirs})')
+    return found
+
+
+def test_every_import_points_down_the_layers():
+    found = []
+    for path in sorted((ROOT / 'swarm_polar').rglob('*.py')):
+        parts = path.relative_to(ROOT).with_suffix('').parts
+        module = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+        found += upward_imports(module, path.read_text())
+    assert found == []
+
+
+def test_an_upward_import_is_found():
+    source = ('from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n'
+              '    from swarm_polar.paper import PAPER\nfrom swarm_polar.core import control\n'
+              'def f():\n    from swarm_polar.nodes import world\n')
+    assert upward_imports('swarm_polar.calibrate.targets', source) == [
+        'swarm_polar.calibrate.targets (calibrate) imports swarm_polar.paper (paper)',
+        'swarm_polar.calibrate.targets (calibrate) imports swarm_polar.nodes.world (nodes)']
+    assert upward_imports('swarm_polar.graph', 'from swarm_polar.sim import world\n') == [
+        'swarm_polar.graph (side:graph) imports swarm_polar.sim.world (sim)']

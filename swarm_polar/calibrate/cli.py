@@ -31,12 +31,13 @@ def add_arguments(parser, positive_int) -> None:
                         help='where best.yaml, trials.csv, losses.csv and figures go')
 
 
-def run(args) -> int:
-    """Run the study, then write and print its outputs (also after Ctrl-C: exit 130)."""
+def run(args, named=None) -> int:
+    """Run the study, then write and print its outputs (also after Ctrl-C: exit 130).
+    `named`: the targets known by name (targets.load)."""
     import dataclasses
 
     from swarm_polar.calibrate import outputs, study, targets
-    spec = targets.load(args.target)
+    spec = targets.load(args.target, named)
     if args.seeds:
         spec = dataclasses.replace(spec, seeds=args.seeds)
     out = pathlib.Path(args.out)

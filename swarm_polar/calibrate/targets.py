@@ -119,34 +119,10 @@ class Spec:
         return list(dict.fromkeys(t.objective or t.name for t in self.targets))
 
 
-def paper_targets() -> tuple[Target, ...]:
-    """What the paper reports (swarm_polar.paper.PAPER; docs/paper/REPORT.md)."""
-    from swarm_polar.paper import PAPER
-    out = []
-    for n, figure in ((10, 'Fig. 20'), (100, 'Fig. 22')):
-        out.append(Target(f'rendezvous_time_n{n}', 'rendezvous', n, 'timing.rendezvous_time',
-                          PAPER[f'rendezvous_time_n{n}'], objective='rendezvous_time',
-                          doc=figure))
-    for n in (10, 100):
-        out.append(Target(f'spread_ratio_n{n}', 'rendezvous', n, 'spread_ratio', 0.0,
-                          objective='arrival_spread', doc='"practically simultaneous" arrivals'))
-    out.append(Target('main_aggregate_n10', 'aggregation', 10, 'main_aggregate_robots',
-                      PAPER['aggregation_main_aggregate_robots_n10'], objective='aggregation',
-                      doc='Fig. 13: 7 of 10 robots'))
-    out.append(Target('ecs_initial_n10', 'aggregation', 10, 'initial.ecs', PAPER['ecs_initial'],
-                      objective='aggregation', doc='Fig. 11: ECS 1 at the start'))
-    return tuple(out)
-
-
 def default_space(names: Sequence[str] | None = None) -> tuple[Dimension, ...]:
     """The default search over the unreported parameters (or the named ones of them)."""
     names = list(DEFAULT_SPACE) if names is None else names
     return tuple(Dimension(n, *DEFAULT_SPACE[n]) for n in names)
-
-
-def paper() -> Spec:
-    """The `paper` target."""
-    return Spec(paper_targets(), default_space(), name='paper')
 
 
 def _number(where: str, value) -> float:
@@ -218,10 +194,11 @@ def _dimension(name: str, entry) -> Dimension:
     return Dimension(name, lo, hi, log)
 
 
-def load(path: str) -> Spec:
-    """A target file (module docstring); 'paper' gives the paper's own targets."""
-    if path == 'paper':
-        return paper()
+def load(path: str, named: dict | None = None) -> Spec:
+    """A target file (module docstring), or one of the `named` specs (name -> a function
+    returning its Spec: 'paper' from the entry point, paper/targets.py)."""
+    if named and path in named:
+        return named[path]()
     try:
         with open(path) as stream:
             doc = yaml.safe_load(stream)

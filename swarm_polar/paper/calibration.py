@@ -19,6 +19,7 @@ import warnings
 import numpy as np
 
 from swarm_polar.calibrate import evaluate, outputs, study, targets
+from swarm_polar.paper import targets as paper_targets
 from swarm_polar.sim.sweep import run_sweep
 from swarm_polar.paper.experiments import base_params
 
@@ -28,7 +29,7 @@ RERUN = (('rendezvous', 10), ('rendezvous', 100), ('aggregation', 10))
 def calibration(plan, progress) -> dict:
     """Run the calibration and its analysis (module docstring)."""
     import optuna
-    spec = targets.paper()
+    spec = paper_targets.spec()
     spec = targets.Spec(spec.targets, spec.space, plan.calib_seeds, name='paper')
     storage = optuna.storages.InMemoryStorage()
     progress.stage(f'calibration: {plan.calib_trials} trials x {spec.seeds} seeds '
