@@ -40,7 +40,7 @@ def ours(start, steps, side, seed=0):
     for _ in range(steps):
         v, heading = commands(poses[..., :2], g, side)
         poses[..., 2] = heading
-        poses = contacts.move(poses, alive, v, np.zeros_like(v), T_S, R, side)
+        poses = contacts.move(poses, alive, v, np.zeros_like(v), T_S, R, side)[0]
     return (time.perf_counter() - t0) / steps, poses
 
 
@@ -84,7 +84,7 @@ def case(label, swarms, robots, side, steps):
     start = np.concatenate([g.uniform(R, side - R, (swarms, robots, 2)),
                             np.zeros((swarms, robots, 1))], axis=-1)
     start[..., :2] = [contacts.move(s[None], np.ones((1, robots), bool), np.zeros((1, robots)),
-                                    np.zeros((1, robots)), T_S, R, side)[0, :, :2]
+                                    np.zeros((1, robots)), T_S, R, side)[0][0, :, :2]
                       for s in start]
     for name, run in (('projection', ours), ('pymunk', chipmunk)):
         try:

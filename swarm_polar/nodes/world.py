@@ -26,8 +26,9 @@ spawner's monitor, the recorder) before the first step, and never drops a messag
 swarm/events (std_msgs/String, JSON, transient local) carries 'started', 'failed', 'rejected',
 'collision' (with bodies: the pairs that came into contact in a step), 'intruder' (a publisher
 on a robot's topic that is neither the robot nor the world: nodes/intruders.py), 'stalled'
-(sending a robot its readings or a keepalive held the world up for more than SEND_STALL s)
-and 'finished' events;
+(sending a robot its readings or a keepalive held the world up for more than SEND_STALL s),
+'jammed' (with bodies: robots a jam held where they were, sim/contacts.py) and 'finished'
+events;
 the node exits 0 after 'finished', once its observers acknowledged everything (at most
 LINGER_MAX s later; see linger_over).
 """
@@ -371,6 +372,7 @@ class WorldNode(Node):
 
     def advance(self):
         """Step the world with the robots' commands, publish the new state, sense again."""
+        held = int(self.world.held[0])
         self.world.advance(self.command[None, :, 0], self.command[None, :, 1],
                            self.next_payload[None])
         self.applied = self.world.last_command[0]
@@ -378,6 +380,8 @@ class WorldNode(Node):
             self.contacts.update(self.poses[:, :2])
             if self.contacts.last_new:   # a 'collision' event names the new contacts
                 self.event('collision', pairs=[list(pair) for pair in self.contacts.last_new])
+            if self.world.held[0] > held:   # the projection ran out of sweeps: contacts.py
+                self.event('jammed', robots=int(self.world.held[0]) - held)
         self.publish_state(commands=True)
         if self.step_index >= self.params.iterations:
             self.finish(ok=True)
@@ -416,6 +420,7 @@ class WorldNode(Node):
                    rejected_by_cause=self.rejections.by_cause(),
                    intruders=self.intruders.found, send_stalls=self.stalls,
                    early_commands=self.early,
+                   **({'jam_holds': int(self.world.held[0])} if self.contacts else {}),
                    wall_seconds=wall, final_postures=self.poses.tolist(),
                    **self.stepping.timing())
         rate = self.step_index / wall if wall > 0 else math.inf

@@ -228,9 +228,10 @@ def _compiled(function, parallel=False, **helpers):
 
 
 _helpers = {name: numba.njit(**JIT)(getattr(contacts, name))
-            for name in ('_walls', '_resolved', '_nearby', '_away', '_push')}
+            for name in ('_walls', '_resolved', '_nearby', '_away', '_push', '_hold')}
 _helpers['_sweep_near'] = _compiled(contacts._sweep_near, **_helpers)
-project = _compiled(contacts.project, _sweeps=_compiled(contacts._sweeps, **_helpers))
+project = _compiled(contacts.project, _sweeps=_compiled(contacts._sweeps, **_helpers),
+                    _hold=_helpers['_hold'])
 project_all = _compiled(contacts.project_all, parallel=True, project=project,
                         prange=numba.prange)
 largest_closing = numba.njit(**JIT)(contacts.largest_closing)

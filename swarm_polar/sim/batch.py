@@ -47,6 +47,8 @@ def _records(engine: BatchEngine, trackers: list, rows: np.ndarray) -> list[dict
         timing = {}
         for summary in summaries:
             timing.update(summary[k])
+        if engine.params.body_radius > 0.0:
+            timing['jam_holds'] = int(engine.held[k])   # robot-steps (sim/contacts.py)
         out.append(results.run_record(
             row_params(engine.params, k), engine.seeds[k], engine.initial[k], engine.poses[k],
             engine.landmarks[k], timing, failed=np.flatnonzero(~engine.alive[k]),

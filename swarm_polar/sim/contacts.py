@@ -8,7 +8,10 @@ After the unicycle integration of a step, overlapping discs are pushed apart alo
 between their centres and discs outside the workspace square [0, W]^2 are pushed back in: a
 projection, repeated until no overlap and no wall penetration exceeds TOLERANCE x R
 (Gauss-Seidel sweeps over the contact candidates of each swarm in pair order, at most
-MAX_SWEEPS; compiled by numba when it is installed, the same loops in Python otherwise). A
+MAX_SWEEPS a sub-step; compiled by numba when it is installed, the same loops in Python
+otherwise). Where a jam needs more, the robots still overlapping stay where the last resolved
+sub-step left them (project, _hold): the bound holds after every step, and the robots held
+are counted (the summary's timing.jam_holds, robot-steps; the ROS world's 'jammed' event). A
 live robot pushed by a failed one (whose body stays where it failed) takes the whole push; two
 live robots take half each. Headings are kept: kinematic robots slide along each other as a
 position-based dynamics solver would (Mueller et al. 2007), which is what a kinematic world
@@ -35,7 +38,7 @@ from swarm_polar.core.collisions import pairs_within
 from swarm_polar.sim import kernels
 
 TOLERANCE = 0.01    # overlap or wall penetration allowed after a step, as a fraction of R
-MAX_SWEEPS = 200    # projection sweeps per step at most (a dense jam needs tens)
+MAX_SWEEPS = 500    # projection sweeps a sub-step at most (a dense jam needs hundreds)
 REACH = 2.0         # candidate pairs: centres closer than 2R + REACH R when searched
 SEARCHES = 20       # searches of the candidate pairs a step at most
 CLEAR = 1e-12       # relative margin on squared distances that are clearly apart
@@ -66,29 +69,32 @@ prange = range   # the swarms of project_all one after the other (numba.prange w
 def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np.ndarray,
                 sizes: np.ndarray, movable: np.ndarray, radius: float, side: float,
                 tolerance: float, sweeps: int, reach: np.ndarray, status: np.ndarray,
-                failed: np.ndarray) -> None:
+                failed: np.ndarray, resolved: np.ndarray, held: np.ndarray) -> None:
     """
     `project` from the first sub-step for each of B swarms (xy (B, N, 2), steps (B, S, N, 2)
-    of which swarm b's first counts[b], pairs as candidate_pairs gives them, reach (B,)),
-    into status[b], failed[b]. Compiled (kernels.project_all), `prange` is numba's and the
-    swarms run in parallel threads; each swarm's arithmetic is its own, so the bits are those
-    of one swarm alone.
+    of which swarm b's first counts[b], pairs as candidate_pairs gives them, reach (B,),
+    resolved (B, N, 2) room), into status[b], failed[b], held[b]. Compiled
+    (kernels.project_all), `prange` is numba's and the swarms run in parallel threads; each
+    swarm's arithmetic is its own, so the bits are those of one swarm alone.
     """
     for b in prange(xy.shape[0]):
-        status[b], failed[b] = project(xy[b], steps[b, :counts[b]], 0, False,
-                                       pairs[b, :sizes[b]], movable[b], radius, side,
-                                       tolerance, sweeps, reach[b])
+        status[b], failed[b], held[b] = project(xy[b], steps[b, :counts[b]], 0, False,
+                                                pairs[b, :sizes[b]], movable[b], radius, side,
+                                                tolerance, sweeps, reach[b], resolved[b])
 
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
             movable: np.ndarray, radius: float, side: float, tolerance: float, sweeps: int,
-            reach: float) -> tuple[int, int]:
+            reach: float, resolved: np.ndarray) -> tuple[int, int, int]:
     """
     The sub-steps first, first + 1, ... of one swarm, in place: each adds its free motion
     `steps[s]` to the positions (unless `moved`: sub-step `first`'s was added already), then
     projects: every overlapping candidate pair pushed apart along its centre line in pair
     order (a failed robot does not move), every robot back into [R, side - R], repeated
-    until no overlap exceeds `tolerance` [m] (Gauss-Seidel sweeps).
+    until no overlap exceeds `tolerance` [m] (Gauss-Seidel sweeps, at most `sweeps`; a later
+    sub-step's go on where they stopped). If the last sub-step's were not enough (a jam), the
+    robots of the pairs still overlapping are held where the last resolved sub-step (or the
+    step's start) left them (_hold): no overlap beyond `tolerance` remains after a step.
 
     Plain loops over floats, compiled by numba when it is installed (kernels.project) and run
     as they are otherwise: the same operations in the same order, so the same bits.
@@ -96,23 +102,50 @@ def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: n
     :param steps: (S, N, 2) each sub-step's displacement of the free motion [m]
     :param pairs: (K, 2) candidate pairs i < j, sorted
     :param movable: (N,) bool: live robots
-    :returns: (status, sub-step): 0 all done; 1 a robot moved farther than `reach` [m] from
-        where the pairs were searched, in that sub-step (search again, call again with it as
-        `first` and `moved`); 2 `sweeps` sweeps were not enough in it (the rest are done)
+    :param resolved: (N, 2) room for the last resolved positions (set when not `moved`, kept
+        from a call that ended with status 1 to the one that goes on with it)
+    :returns: (status, sub-step, held): status 0 all done, 1 a robot moved farther than
+        `reach` [m] from where the pairs were searched, in that sub-step (search again, call
+        again with it as `first` and `moved`); held: the robots held in a jam
     """
     n = xy.shape[0]
     start, near = xy.copy(), np.empty(pairs.shape[0], dtype=np.intp)
-    status, failed = 0, 0
+    if not moved:
+        resolved[:] = xy
+    code = 0
     for s in range(first, steps.shape[0]):
         if s > first or not moved:
             for i in range(n):
                 xy[i, 0], xy[i, 1] = xy[i, 0] + steps[s, i, 0], xy[i, 1] + steps[s, i, 1]
         code = _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start, near)
         if code == 1:
-            return 1, s
-        if code == 2 and status == 0:
-            status, failed = 2, s
-    return status, failed
+            return 1, s, 0
+        if code == 0:
+            resolved[:] = xy
+    if code == 2:
+        return 0, 0, _hold(xy, resolved, pairs, movable, radius, tolerance)
+    return 0, 0, 0
+
+
+def _hold(xy, resolved, pairs, movable, radius, tolerance):
+    """
+    Put the live robots of every candidate pair overlapping by more than `tolerance` [m] back
+    at their `resolved` positions, until no pair does; the robots held. It ends: a pair
+    whose robots are both back (or failed) is as it was when resolved.
+    """
+    held = np.zeros(xy.shape[0], dtype=np.bool_)
+    count, changed = 0, True
+    while changed:
+        changed = False
+        for k in range(pairs.shape[0]):
+            i, j = pairs[k, 0], pairs[k, 1]
+            dx, dy = xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1]
+            if 2.0 * radius - math.sqrt(dx * dx + dy * dy) > tolerance:
+                for r in (i, j):
+                    if movable[r] and not held[r]:
+                        held[r], changed, count = True, True, count + 1
+                        xy[r, 0], xy[r, 1] = resolved[r, 0], resolved[r, 1]
+    return count
 
 
 def _sweeps(xy, pairs, movable, radius, side, tolerance, sweeps, reach, start, near):
@@ -275,7 +308,8 @@ def move(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
     swarm's own pairs and commands, so a swarm steps the same alone or in a batch.
 
     :param poses: (B, N, 3) [m, m, rad]; v, omega: (B, N) the commands to apply
-    :returns: (B, N, 3) postures without overlap beyond TOLERANCE R
+    :returns: ((B, N, 3) postures without overlap beyond TOLERANCE R, (B,) the robots a jam
+        held in each swarm (project))
     """
     out = poses.copy()
     ones = np.ones(len(poses), dtype=np.intp)
@@ -286,24 +320,28 @@ def move(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
     steps, out[..., 2] = free_motion(poses, v, omega, t_s, counts)
     xy, movable = np.array(poses[..., :2], order='C'), np.ascontiguousarray(alive)
     status, failed = np.zeros(len(poses), dtype=np.intp), np.zeros(len(poses), dtype=np.intp)
+    resolved, held = np.empty_like(xy), np.zeros(len(poses), dtype=np.intp)
     (kernels.project_all if kernels.AVAILABLE else project_all)(
         xy, steps, counts, pairs, sizes, movable, radius, side, TOLERANCE * radius,
-        MAX_SWEEPS, 0.5 * REACH * radius + travel, status, failed)
+        MAX_SWEEPS, 0.5 * REACH * radius + travel, status, failed, resolved, held)
     for b in np.flatnonzero(status == 1):        # robots moved far: search again, go on
-        _search_again(xy[b], steps[b, :counts[b]], movable[b], radius, side, travel[b],
-                      int(failed[b]))
+        held[b] = _search_again(xy[b], steps[b, :counts[b]], movable[b], radius, side,
+                                travel[b], int(failed[b]), resolved[b])
     out[..., :2] = xy
-    return out
+    return out, held
 
 
-def _search_again(xy, steps, movable, radius, side, travel, first):
+def _search_again(xy, steps, movable, radius, side, travel, first, resolved):
     """One swarm's sub-steps from `first` on, in place, searching the candidate pairs again
-    (up to SEARCHES times) whenever robots moved far from where they were searched."""
+    (up to SEARCHES times) whenever robots moved far from where they were searched; the
+    robots held (project). When the searches run out, every robot is held."""
     run = kernels.project if kernels.AVAILABLE else project
     for _ in range(SEARCHES - 1):
         pairs, sizes = candidate_pairs(xy[None], radius, np.array([travel]))
-        status, first = run(xy, steps, first, True, pairs[0, :sizes[0]], movable, radius,
-                            side, TOLERANCE * radius, MAX_SWEEPS,
-                            0.5 * REACH * radius + travel)
+        status, first, held = run(xy, steps, first, True, pairs[0, :sizes[0]], movable,
+                                  radius, side, TOLERANCE * radius, MAX_SWEEPS,
+                                  0.5 * REACH * radius + travel, resolved)
         if status != 1:
-            return
+            return held
+    xy[:] = resolved
+    return int(np.count_nonzero(movable))

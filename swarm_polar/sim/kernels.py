@@ -81,12 +81,12 @@ def load() -> None:
     neighbour_lists(xy[0], zeros[0], 1.0, alive[0])     # and relative_bearings
     readings_within(xy, zeros, np.ones(1), alive)
     project(np.zeros((2, 2)), np.zeros((1, 2, 2)), 0, False, np.array([[0, 1]]),
-            np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0)
+            np.ones(2, dtype=bool), 1.0, 10.0, 0.01, 1, 1.0, np.zeros((2, 2)))
     pairs, sizes = candidate_pairs(xy, np.ones(1))
     largest_closing(np.zeros((1, 2, 2)), pairs, sizes, np.zeros(1))
     project_all(xy.copy(), np.zeros((1, 1, 2, 2)), np.ones(1, dtype=np.intp), pairs, sizes,
                 alive, 1.0, 10.0, 0.01, 1, np.ones(1), np.zeros(1, dtype=np.intp),
-                np.zeros(1, dtype=np.intp))
+                np.zeros(1, dtype=np.intp), np.zeros((1, 2, 2)), np.zeros(1, dtype=np.intp))
 
 
 def single_thread() -> None:
@@ -246,11 +246,12 @@ _ROOM: dict[int, int] = {}     # rows a swarm of N robots needed so far (a first
 def project_all(xy: np.ndarray, steps: np.ndarray, counts: np.ndarray, pairs: np.ndarray,
                 sizes: np.ndarray, movable: np.ndarray, radius: float, side: float,
                 tolerance: float, sweeps: int, reach: np.ndarray, status: np.ndarray,
-                failed: np.ndarray) -> None:
+                failed: np.ndarray, resolved: np.ndarray, held: np.ndarray) -> None:
     """contacts.project_all, compiled, the swarms in parallel threads (the same bits)."""
     _jit().project_all(xy, np.ascontiguousarray(steps), counts, np.ascontiguousarray(pairs),
                        sizes, movable, float(radius), float(side), float(tolerance),
-                       int(sweeps), np.ascontiguousarray(reach, dtype=float), status, failed)
+                       int(sweeps), np.ascontiguousarray(reach, dtype=float), status, failed,
+                       resolved, held)
 
 
 def largest_closing(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
@@ -262,8 +263,8 @@ def largest_closing(whole: np.ndarray, pairs: np.ndarray, sizes: np.ndarray,
 
 def project(xy: np.ndarray, steps: np.ndarray, first: int, moved: bool, pairs: np.ndarray,
             movable: np.ndarray, radius: float, side: float, tolerance: float, sweeps: int,
-            reach: float) -> tuple[int, int]:
+            reach: float, resolved: np.ndarray) -> tuple[int, int, int]:
     """contacts.project, compiled (the same loops, the same bits)."""
     return _jit().project(xy, np.ascontiguousarray(steps), int(first), bool(moved), pairs,
                           movable, float(radius), float(side), float(tolerance), int(sweeps),
-                          float(reach))
+                          float(reach), resolved)

@@ -46,7 +46,8 @@ def world_limits(v: np.ndarray, omega: np.ndarray,
 
 
 def step(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
-         payload: np.ndarray, params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+         payload: np.ndarray,
+         params: 'SwarmParams') -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """
     One step of physics for B swarms of N robots (the module docstring's steps 1-5).
 
@@ -55,18 +56,19 @@ def step(poses: np.ndarray, alive: np.ndarray, v: np.ndarray, omega: np.ndarray,
     :param v: (B, N) commanded linear speeds [m/s]
     :param omega: (B, N) commanded angular speeds [rad/s]
     :param payload: (B, N, P) what each robot broadcast this step
-    :returns: (poses (B, N, 3), payload (B, N, P) heard next step, applied (B, N, 2) v, omega)
+    :returns: (poses (B, N, 3), payload (B, N, P) heard next step, applied (B, N, 2) v, omega,
+        held (B,) the robots a jam held: contacts.project)
     """
     v, omega = world_limits(v, omega, params)
     v = np.where(alive, v, 0.0)
     omega = np.where(alive, omega, 0.0)
     if params.body_radius > 0.0:
-        poses = contacts.move(poses, alive, v, omega, params.t_s, params.body_radius,
-                              params.workspace)
+        poses, held = contacts.move(poses, alive, v, omega, params.t_s, params.body_radius,
+                                    params.workspace)
     else:
-        poses = kinematics.integrate(poses, v, omega, params.t_s)
+        poses, held = kinematics.integrate(poses, v, omega, params.t_s), np.zeros(len(poses), int)
     heard = alive[..., None] & np.isfinite(payload).all(axis=-1, keepdims=True)
-    return poses, np.where(heard, payload, np.nan), np.stack([v, omega], axis=-1)
+    return poses, np.where(heard, payload, np.nan), np.stack([v, omega], axis=-1), held
 
 
 class World:
@@ -95,6 +97,7 @@ class World:
         self.failed_at = np.full((b, n), -1)
         self.step_index = 0
         self.last_command = np.zeros((b, n, 2))
+        self.held = np.zeros(b, dtype=int)   # robot-steps a jam held (contacts.project)
 
     @property
     def time(self) -> float:
@@ -122,12 +125,13 @@ class World:
         self.params = take_rows(self.params, rows)
         self.seeds = [self.seeds[k] for k in rows]
         for name in ('poses', 'initial', 'landmarks', 'payload', 'alive', 'failed_at',
-                     'last_command'):
+                     'last_command', 'held'):
             setattr(self, name, getattr(self, name)[rows])
         self.sensing.take(rows, self.params)
 
     def advance(self, v: np.ndarray, omega: np.ndarray, payload: np.ndarray) -> None:
         """Apply one step of physics to the robots' commands (see `step`)."""
-        self.poses, self.payload, self.last_command = step(self.poses, self.alive, v, omega,
-                                                           payload, self.params)
+        self.poses, self.payload, self.last_command, held = step(
+            self.poses, self.alive, v, omega, payload, self.params)
+        self.held += held
         self.step_index += 1

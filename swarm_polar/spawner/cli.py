@@ -241,6 +241,8 @@ def write_summary(path, params, monitor, crashed, interrupted=False):
     record = results.run_record(params, params.seed, initial, end['final_postures'],
                                 monitor.landmarks, timing=monitor.timing(),
                                 failed=end['failed'], steps=end['step'])
+    if 'jam_holds' in end:      # with bodies, as the batch engine's run record has it
+        record['timing']['jam_holds'] = end['jam_holds']
     record['crashed_processes'] = [label for label, _ in crashed]
     record['rejected_messages'] = end.get('rejected', 0)
     record['rejected_by_cause'] = end.get('rejected_by_cause', {})

@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 from scipy.spatial.distance import pdist
 
-from swarm_polar.core import collisions
+from conftest import ROOT
+
+from swarm_polar.core import behaviours, collisions
 from swarm_polar.core.errors import InputError
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.sim import contacts, kernels, scenarios
@@ -19,6 +21,7 @@ from swarm_polar.sim.engine import BatchEngine
 from swarm_polar.sim.world import World
 
 R = 0.06
+BOUND = 0.01 * R + 1e-12   # the documented bound on an overlap after a step: 1% of R
 
 
 def _head_on(distance, v, avoidance=False, steps=60):
@@ -44,7 +47,7 @@ def test_driven_head_on_they_first_touch_at_the_predicted_step():
     predicted = math.ceil((distance - (2 + collisions.TOUCH) * R) / (2 * v * p.t_s))
     assert first == predicted
     gap = np.linalg.norm(world.poses[0, 0, :2] - world.poses[0, 1, :2]) - 2 * R
-    assert -contacts.TOLERANCE * R <= gap <= 1e-9       # pushed apart, still touching
+    assert -0.01 * R <= gap <= 1e-9                    # pushed apart, still touching
     assert log.summary()['collisions'] == 1
 
 
@@ -77,7 +80,7 @@ def test_fifty_robots_rendezvous_without_overlap_and_avoidance_cuts_collisions()
     for _ in range(p.iterations):
         engine.step()
         worst = np.maximum(worst, _overlap_and_wall(engine.poses, p))
-    assert worst[0] <= contacts.TOLERANCE * R + 1e-12 and worst[1] <= 1e-12
+    assert worst[0] <= BOUND and worst[1] <= 1e-12
     assert worst[0] > 0.0                                  # they were pressed together
     plain, _, _, _ = run_batch(p, [0, 1])
     safe, _, _, _ = run_batch(p.replace(avoidance=True), [0, 1])
@@ -86,16 +89,64 @@ def test_fifty_robots_rendezvous_without_overlap_and_avoidance_cuts_collisions()
     assert safe['summary']['timing.arrived_fraction']['mean'] > 0.8
 
 
-def test_the_compiled_projection_equals_the_python_loops(monkeypatch):
+@pytest.mark.parametrize('sweeps', [contacts.MAX_SWEEPS, 3])
+def test_the_compiled_projection_equals_the_python_loops(monkeypatch, sweeps):
+    # 3 sweeps a sub-step are too few: robots are held (contacts._hold) in both as well.
+    monkeypatch.setattr(contacts, 'MAX_SWEEPS', sweeps)
     p = SwarmParams(behaviour='aggregation', robots=40, iterations=150, body_radius=R,
-                    workspace=8.0)
-    finals = []
+                    workspace=4.0)
+    finals, held = [], []
     for available in (True, False):
         monkeypatch.setattr(kernels, 'AVAILABLE', available)
         engine = BatchEngine(p, seeds=[3, 4])
         engine.run(failures={50: [1, 2]})
         finals.append(engine.poses.copy())
-    assert np.array_equal(finals[0], finals[1])
+        held.append(engine.held.copy())
+    assert np.array_equal(finals[0], finals[1]) and np.array_equal(held[0], held[1])
+    assert (held[0].min() > 0) == (sweeps == 3), held
+
+
+def _crowded(behaviour, robots, side, steps):
+    """An engine of `robots` bodies of `behaviour` (its config/*_bodies.yaml) in a side x side
+    m workspace, run for `steps`; the worst overlap and wall penetration of any step [m]."""
+    from swarm_polar.core.params_file import read_sections
+    config = next(path for path in sorted(ROOT.glob('config/*_bodies.yaml'))
+                  if read_sections(str(path))['behaviour'] == behaviour)
+    fields = SwarmParams.__dataclass_fields__
+    p = SwarmParams(**{k: v for k, v in read_sections(str(config)).items() if k in fields})
+    p = p.replace(robots=robots, workspace=side, iterations=steps)
+    engine = BatchEngine(p)
+    worst = (-np.inf, -np.inf)
+    for _ in range(steps):
+        engine.step()
+        worst = np.maximum(worst, _overlap_and_wall(engine.poses, p))
+    return engine, worst
+
+
+def test_the_jam_of_200_aggregating_bodies_in_6_m_keeps_the_bound_without_holding_anyone():
+    # The reported jam: with 200 sweeps a sub-step two centres ended 0.118004 m apart at step
+    # 298, an overlap of 3.3% of R.
+    engine, worst = _crowded('aggregation', 200, 6.0, 800)
+    assert worst[0] <= BOUND and worst[1] <= 1e-12, worst / R
+    assert engine.held[0] == 0
+
+
+@pytest.mark.parametrize('behaviour', sorted(behaviours.REGISTRY))
+def test_crowded_swarms_of_every_behaviour_never_overlap(behaviour):
+    # 300 bodies in 4 m x 4 m (a fifth of the floor covered): aggregation and rendezvous
+    # jam there beyond what the sweeps resolve, and the robots held keep the bound.
+    engine, worst = _crowded(behaviour, 300, 4.0, 150)
+    assert worst[0] <= BOUND and worst[1] <= 1e-12, (worst / R, engine.held)
+
+
+def test_a_tiny_sweep_budget_holds_robots_and_the_summary_counts_them(monkeypatch):
+    monkeypatch.setattr(contacts, 'MAX_SWEEPS', 2)
+    engine, worst = _crowded('aggregation', 200, 6.0, 100)
+    assert worst[0] <= BOUND and worst[1] <= 1e-12
+    assert engine.held[0] > 0
+    p = engine.params.replace(iterations=100)
+    doc, _, _, _ = run_batch(p, [0])
+    assert doc['runs'][0]['timing']['jam_holds'] == engine.held[0]
 
 
 def test_a_swarm_steps_the_same_alone_or_in_a_batch():
