@@ -29,6 +29,20 @@ if ! command -v nft >/dev/null 2>&1 || ! command -v ip >/dev/null 2>&1; then
   fi
 fi
 
+# A PostgreSQL server for the calibration's cluster test (it starts and stops its own).
+if ! ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 && ! command -v initdb >/dev/null 2>&1
+then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    say "installing postgresql (the calibration's cluster test)"
+    (apt-get install -y --no-install-recommends postgresql >/dev/null 2>&1 \
+      || { apt-get update -qq >/dev/null 2>&1 \
+           && apt-get install -y --no-install-recommends postgresql >/dev/null 2>&1; }) \
+      || say "could not install postgresql: the calibration's cluster test will fail"
+  else
+    say "postgresql missing and not root with apt: the calibration's cluster test will fail"
+  fi
+fi
+
 if [ ! -x "$VENV/bin/python" ]; then
   say "creating $VENV"
   "$PY" -m venv "$VENV"

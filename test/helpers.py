@@ -6,8 +6,10 @@ import itertools
 import json
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -289,3 +291,48 @@ def zombie_segments():
     many segments there were (None: the tool could not run)."""
     from swarm_polar.spawner import dds
     return dds.clean_segments(timeout=60)
+
+
+class Postgres:
+    """
+    A PostgreSQL server of the test's own (Debian's postgresql): a new cluster in a temporary
+    folder of /tmp (pytest's are closed to other users), trust authentication, on a free
+    port of 127.0.0.1, with an empty database `optuna`; stopped and removed on exit. As root
+    it runs as the postgres user (initdb refuses root).
+    """
+
+    def __init__(self):
+        import glob
+        found = sorted(glob.glob('/usr/lib/postgresql/*/bin/initdb')) or [shutil.which('initdb')]
+        if not found[-1]:
+            raise RuntimeError('PostgreSQL is not installed: scripts/setup_env.sh installs it')
+        self.bin = pathlib.Path(found[-1]).parent
+        self.folder = pathlib.Path(tempfile.mkdtemp(prefix='swarm_polar_pg_'))
+        self.data = self.folder / 'data'
+        self.user = ['runuser', '-u', 'postgres', '--'] if os.geteuid() == 0 else []
+        self.port = _free_port()
+        self.url = f'postgresql://postgres@127.0.0.1:{self.port}/optuna'
+
+    def _run(self, tool, *args):
+        subprocess.run([*self.user, str(self.bin / tool), *args], check=True,
+                       capture_output=True, text=True)
+
+    def __enter__(self):
+        if self.user:
+            shutil.chown(self.folder, user='postgres', group='postgres')
+        self._run('initdb', '-D', str(self.data), '--auth=trust', '-U', 'postgres', '--no-sync')
+        self._run('pg_ctl', '-D', str(self.data), '-w', '-l', str(self.folder / 'log'), '-o',
+                  f'-p {self.port} -c listen_addresses=127.0.0.1 -k {self.folder}', 'start')
+        self._run('createdb', '-h', '127.0.0.1', '-p', str(self.port), '-U', 'postgres', 'optuna')
+        return self
+
+    def __exit__(self, *exc):
+        self._run('pg_ctl', '-D', str(self.data), '-m', 'immediate', '-w', 'stop')
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _free_port():
+    import socket
+    with socket.socket() as sock:
+        sock.bind(('127.0.0.1', 0))
+        return sock.getsockname()[1]

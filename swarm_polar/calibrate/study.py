@@ -8,14 +8,15 @@ trials to it:
 
 - default: optuna's journal file (`DIR/study.journal`), safe for several local processes;
 - `--storage sqlite:///FILE.db`, or any database URL optuna takes (PostgreSQL or MySQL on a
-  cluster: the same command on every machine adds its trials to the shared study).
+  cluster: the same command on every machine adds its trials to the shared study;
+  `postgresql://` is psycopg 3 under SQLAlchemy 2, tested against a real server).
 
 A worker asks the sampler for a generation of trials (TPE, multi-objective when the spec has
 several objectives, with the constant liar so that pending trials are not proposed again),
 evaluates them as one batch (evaluate.py) and tells the results. `--workers W` starts W such
 processes on the same storage, each with its own sampler seed (seed + w, plus the trials the
-study holds when the worker joins). Ctrl-C: trials in flight are
-marked failed; every trial told before stays in the storage.
+study holds when the worker joins, plus OPENED for every earlier open). Ctrl-C: trials in
+flight are marked failed; every trial told before stays in the storage.
 """
 
 import contextlib
@@ -44,22 +45,55 @@ def storage_for(where: 'str | optuna.storages.BaseStorage') -> 'str | optuna.sto
     return JournalStorage(JournalFileBackend(where))
 
 
+SCHEMA_LOCK = 0x5357524D   # the PostgreSQL advisory lock key held while a study is opened
+OPENED = 100_003           # sampler seeds between two opens of one study (open_study)
+
+
+@contextlib.contextmanager
+def _creating(where):
+    """
+    For a PostgreSQL URL, hold an advisory lock while optuna creates its schema and the study:
+    two `calibrate` commands started together on a new database both created the schema, and
+    one failed (a unique violation in pg_type). Nothing to hold for other storages.
+    """
+    if not isinstance(where, str) or not where.startswith('postgresql'):
+        yield
+        return
+    import sqlalchemy
+    engine = sqlalchemy.create_engine(where)
+    try:
+        with engine.connect() as connection:
+            connection.execute(sqlalchemy.text('SELECT pg_advisory_lock(:key)'),
+                               {'key': SCHEMA_LOCK})
+            try:
+                yield
+            finally:
+                connection.execute(sqlalchemy.text('SELECT pg_advisory_unlock(:key)'),
+                                   {'key': SCHEMA_LOCK})
+    finally:
+        engine.dispose()
+
+
 def open_study(spec: Spec, where: str, name: str, seed: int) -> optuna.Study:
     """
     Create the study, or load it to add trials (it must have the same objectives).
 
-    The sampler's seed is `seed` plus the number of trials the study already has: a new
-    study is reproducible, and a command run again on it does not propose its first trials
-    again.
+    The sampler's seed is `seed`, plus the number of trials the study already has, plus
+    OPENED times the number of earlier opens: a new study is reproducible, a command run
+    again on it does not propose its first trials again, and neither do two commands started
+    together on one database (counted under its lock).
     """
     objectives = spec.objectives()
-    storage = storage_for(where)
     try:
-        study = optuna.create_study(storage=storage, study_name=name, load_if_exists=True,
-                                    directions=['minimize'] * len(objectives))
+        with _creating(where):
+            storage = storage_for(where)
+            study = optuna.create_study(storage=storage, study_name=name, load_if_exists=True,
+                                        directions=['minimize'] * len(objectives))
+            opened = study.user_attrs.get('opened', 0)
+            study.set_user_attr('opened', opened + 1)
         sampler = optuna.samplers.TPESampler(
-            seed=seed + len(study.get_trials(deepcopy=False)), n_startup_trials=16,
-            multivariate=True, constant_liar=True)
+            seed=seed + len(study.get_trials(deepcopy=False)) + OPENED * opened,
+            n_startup_trials=16, multivariate=True, constant_liar=True)
         study = optuna.load_study(storage=storage, study_name=name, sampler=sampler)
     except (ImportError, ValueError, RuntimeError, OSError) as err:
         raise InputError(f'--storage {where}: cannot open the study ({_first_line(err)})') \
@@ -69,6 +103,13 @@ def open_study(spec: Spec, where: str, name: str, seed: int) -> optuna.Study:
             raise InputError(f'--storage {where}: cannot open the study '
                              f'({_first_line(err)})') from err
         raise
+    _check_objectives(study, spec, where, name)
+    return study
+
+
+def _check_objectives(study, spec, where, name):
+    """A new study records its objectives; an old one must have the same."""
+    objectives = spec.objectives()
     known = study.user_attrs.get('objectives')
     if known is None:
         study.set_user_attr('objectives', objectives)
@@ -77,7 +118,6 @@ def open_study(spec: Spec, where: str, name: str, seed: int) -> optuna.Study:
     elif known != objectives:
         raise InputError(f'study {name!r} in {where} has the objectives {known}, not '
                          f'{objectives}: choose another --study name')
-    return study
 
 
 def _first_line(err: BaseException) -> str:
