@@ -9,6 +9,7 @@ import csv
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
@@ -36,16 +37,52 @@ def _best(spec, where, name='s', seed=0):
     return outputs.best(outputs.complete(study.open_study(spec, where, name, seed)))
 
 
-def test_known_parameters_are_recovered(tmp_path):
-    spec = _known_spec()
-    study.work(spec, str(tmp_path / 's.journal'), 's', trials=64, batch=8, seed=0)
-    best = _best(spec, str(tmp_path / 's.journal'))
-    # k1 sets how fast the robots close in (v = k1 rho below the wheel limit): recovered
-    # within 5%; k2 (turning) hardly moves these targets, so it is not asserted.
-    assert best.user_attrs['parameters']['k1'] == pytest.approx(TRUTH['k1'], rel=0.05)
-    assert outputs.total(best) < 0.02
-    # ... and the truth itself measures exactly the targets (the engine is deterministic).
+TWO = {'k1': 0.02, 'eps': 0.5}
+APPROACH = ((60, 'final.mean_distance_to_point'), (150, 'final.mean_distance_to_point'),
+            (1500, 'final.mean_distance_to_point'))
+
+
+def _two_parameter_spec(seeds=2):
+    """Targets the batch engine produced at TWO (rendezvous, N = 5): the mean distance to the
+    point early on, which k1 (approach speed) sets, and once arrived, which eps (where a
+    robot stops) sets."""
+    found = []
+    for iterations, quantity in APPROACH:
+        truth = SwarmParams(behaviour='rendezvous', robots=5, iterations=iterations, **TWO)
+        doc, *_ = run_batch(truth, list(range(seeds)))
+        found.append(targets.Target(f'distance_{iterations}', 'rendezvous', 5, quantity,
+                                    doc['summary'][quantity]['mean'], objective='fit',
+                                    iterations=iterations))
+    space = (targets.Dimension('k1', 0.002, 0.2, True), targets.Dimension('eps', 0.05, 0.95))
+    return targets.Spec(tuple(found), space, seeds)
+
+
+def test_two_parameters_are_recovered_and_the_study_beats_random_search():
+    # The same budget (64 trials, generations of 8) with optuna's RandomSampler, over five
+    # sampler seeds: the study's best is better at every seed. (One parameter over 64 trials
+    # lands within 5% by chance about 75% of the time: that could not tell them apart.)
+    import optuna
+    spec = _two_parameter_spec()
+    ours, chance = [], []
+    for seed in range(5):
+        storage = optuna.storages.InMemoryStorage()
+        study.work(spec, storage, 'tpe', trials=64, batch=8, seed=seed)
+        best = outputs.best(outputs.complete(study.open_study(spec, storage, 'tpe', seed)))
+        found = best.user_attrs['parameters']
+        assert found['k1'] == pytest.approx(TWO['k1'], rel=0.15), (seed, found)
+        assert found['eps'] == pytest.approx(TWO['eps'], rel=0.1), (seed, found)
+        rival = optuna.create_study(sampler=optuna.samplers.RandomSampler(seed=seed))
+        while len(rival.trials) < 64:
+            study.run_generation(rival, spec, 8)
+        ours.append(outputs.total(best))
+        chance.append(outputs.total(outputs.best(outputs.complete(rival))))
+    assert all(a < b for a, b in zip(ours, chance, strict=True)), (ours, chance)
+    assert np.median(ours) < 0.5 * np.median(chance), (ours, chance)
+
+
+def test_the_truth_measures_exactly_the_targets():
     from swarm_polar.calibrate import evaluate
+    spec = _known_spec(seeds=3)
     measured = evaluate.evaluate(spec, [TRUTH])[0]
     assert evaluate.losses(spec, measured) == {q: 0.0 for q in QUANTITIES}
 
