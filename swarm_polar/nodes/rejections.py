@@ -6,6 +6,10 @@ Rejected messages: counted by cause, warned about at most once a second per caus
 A flood of bad messages (a buggy robot, a fuzzer, an intruder with the guard's profile) must
 neither flood the log nor the events: each cause (the topic and the kind of fault) warns the
 first time, then at most once per PERIOD with the number rejected since its last warning.
+PERIOD is kept by the node's monotonic clock when it counts a rejection; the log line's stamp
+is taken as the line is written, so a node held off the CPU in between (a loaded machine)
+stamps it later: two lines of one cause can be stamped closer than PERIOD by that delay (the
+fuzz tests allow 0.3 s).
 """
 
 import collections

@@ -8,7 +8,8 @@ messages reach the guarded readers): it plays the robots or the world.
 
 Prints 'ready' once every topic it publishes is matched by a reader. stdin: frames
 `<H topic index><I length><bytes>`; each is published as it is (raw CDR). A frame with index
-65535 is a command: b'count' prints the cmd_vel messages heard so far.
+65535 is a command: b'count' prints the cmd_vel messages heard so far (role world);
+b'commands' prints the world's /swarm/commands tables heard since the last time (role robots).
 """
 
 import json
@@ -57,8 +58,10 @@ def main():
     node = rclpy.create_node('fuzzer')
     pubs = [node.create_publisher(kind, name, qos.EVENTS if name.endswith('events')
                                   else qos.ROBOT) for name, kind in topics()]
-    heard = [0] * N
+    heard, applied = [0] * N, []
     if ROLE == 'robots':     # look like robots to the world: read its sensing
+        node.create_subscription(Float64MultiArray, '/swarm/commands',
+                                 lambda m: applied.append(list(m.data)), qos.STATE)
         for i in range(N):
             node.create_subscription(Float64MultiArray, f'/robot_{i}/rab', lambda m: None,
                                      qos.ROBOT, raw=True)
@@ -86,7 +89,10 @@ def main():
             break
         index, length = struct.unpack('<HI', head)
         data = _read(stream, length)
-        if index == 65535:
+        if index == 65535 and data == b'commands':
+            print(json.dumps(applied), flush=True)
+            applied.clear()
+        elif index == 65535:
             print(json.dumps(heard), flush=True)
         else:
             try:

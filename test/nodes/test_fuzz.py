@@ -9,6 +9,7 @@ an independent reader (mcap_ros2), warnings come at most once a second per cause
 world's summary counts what it rejected.
 """
 
+import contextlib
 import json
 import os
 import re
@@ -28,6 +29,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
 from swarm_polar import guard
 from swarm_polar.core.params import SwarmParams
+from swarm_polar.nodes import rejections
 
 from conftest import TESTS
 from helpers import new_domain, reap
@@ -35,7 +37,8 @@ from helpers import new_domain, reap
 pytestmark = pytest.mark.filterwarnings('ignore::hypothesis.errors.HypothesisWarning')
 PUBLISHER = str(TESTS / 'nodes' / 'fuzz_publisher.py')
 N = 3
-STEPS = 500      # of the realtime world (at 4x: 28 s, the fuzzing takes ~5 s of them)
+STEPS = 700      # of the realtime world (at 4x: 38.5 s; the fuzzing, each example checked, must
+#                  end before it does)
 ODD = st.sampled_from([0.0, -0.0, 1.0, -1.0, 1e308, -1e308, 5e-324, float('nan'),
                        float('inf'), float('-inf')])
 NUMBER = st.one_of(ODD, st.floats(allow_nan=True, allow_infinity=True))
@@ -102,10 +105,10 @@ SOME = st.one_of(table(), twist(), imu(), clock(), event(), st.binary(min_size=1
 ANY = st.one_of(SOME, st.just(b''))
 
 
-# A warning's log stamp is taken after the limiter read its clock: on 2 busy cores a process
-# can be held off the CPU in between for a tenth of a second (seen: 0.83 and 0.89 s between
+# A warning's log stamp is taken after the limiter read its clock (nodes/rejections.py): on
+# 2 busy cores a process can be held off the CPU in between (seen: 0.83 and 0.89 s between
 # two stamps of one cause). Without the limit they would be milliseconds apart.
-STAMP_SLACK = 0.7   # s
+STAMP_SLACK = rejections.PERIOD - 0.3   # s
 
 
 def _frame(index, data):
@@ -158,55 +161,78 @@ def _node(module, env, *args, log=None):
                             stdout=subprocess.DEVNULL, stderr=log, text=True)
 
 
-@pytest.fixture(scope='module')
-def world_side(tmp_path_factory):
+@contextlib.contextmanager
+def _world_side(tmp):
     """A realtime world of N robots (flocking: payloads too) and its recorder, the fuzzer
     playing every robot."""
-    tmp = tmp_path_factory.mktemp('world')
     env = _env(tmp)
     ros = ['--ros-args', '-p', f'robots:={N}', '-p', 'behaviour:=flocking', '-p',
            'mode:=realtime', '-p', 'realtime_factor:=4.0', '-p', f'iterations:={STEPS}', '-p',
            'deadline:=1000.0', '-p', 'observers:=1']
-    log = open(tmp / 'world.log', 'w')   # noqa: SIM115 - closed at the end of the module
-    recorder = _node('swarm_polar.nodes.metrics', env, '--output', str(tmp / 'run.mcap'), *ros)
-    world = _node('swarm_polar.nodes.world', env, *ros, log=log)
-    fuzzer = Fuzzer('robots', env)
-    _wait_for(tmp / 'world.log', '; running')    # it takes answers only once it runs
-    yield {'world': world, 'recorder': recorder, 'fuzzer': fuzzer, 'tmp': tmp, 'log': log}
-    for proc in (fuzzer.proc, world, recorder):
-        reap(proc)
-    log.close()
+    with open(tmp / 'world.log', 'w') as log:
+        recorder = _node('swarm_polar.nodes.metrics', env, '--output', str(tmp / 'run.mcap'),
+                         *ros)
+        world = _node('swarm_polar.nodes.world', env, *ros, log=log)
+        fuzzer = Fuzzer('robots', env)
+        try:
+            _wait_for(tmp / 'world.log', '; running')    # it takes answers once it runs
+            yield {'world': world, 'recorder': recorder, 'fuzzer': fuzzer}
+        finally:
+            for proc in (fuzzer.proc, world, recorder):
+                reap(proc)
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck))
-@given(frames=st.lists(st.tuples(st.integers(0, 2 * N - 1), ANY), min_size=1, max_size=6))
-def test_the_world_takes_any_input(world_side, frames):
-    for index, data in frames:
-        world_side['fuzzer'].send(index, data)
-    assert world_side['world'].poll() is None and world_side['recorder'].poll() is None
+def _applied_within_limits(fuzzer, world):
+    """The world steps on after an example: a step comes within 5 s, and every command it
+    applied since the last call is finite and within the wheel limits."""
+    import time
+    end, tables = time.monotonic() + 5.0, []
+    while not tables:
+        assert world.poll() is None, 'the world ended before the fuzzing did (or crashed)'
+        assert time.monotonic() < end, 'the world stalled'
+        fuzzer.send(65535, b'commands')
+        tables = json.loads(fuzzer.proc.stdout.readline())
+    applied = np.array(tables).reshape(len(tables), N, 2)
+    p = SwarmParams()
+    wheel = np.abs(applied[..., 0]) / p.wheel_radius + \
+        np.abs(applied[..., 1]) * p.wheel_base / (2 * p.wheel_radius)
+    assert np.isfinite(applied).all() and wheel.max() <= p.wheel_max * (1 + 1e-9)
 
 
-def test_the_world_never_integrated_a_bad_command_and_counted_what_it_rejected(world_side):
-    world, recorder = world_side['world'], world_side['recorder']
-    world.wait(timeout=120)                    # it finishes its STEPS steps: no stall
-    recorder.wait(timeout=60)
-    assert world.returncode == 0 and recorder.returncode == 0
+def test_the_world_takes_any_input_and_never_integrates_a_bad_command(tmp_path):
+    # Each example is checked before the next is sent (the world stepped on, within the
+    # wheel limits), so a failing one is the one reported and hypothesis can shrink it.
+    with _world_side(tmp_path) as side:
+        world, recorder, fuzzer = side['world'], side['recorder'], side['fuzzer']
+
+        @settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck))
+        @given(frames=st.lists(st.tuples(st.integers(0, 2 * N - 1), ANY), min_size=1,
+                               max_size=6))
+        def one_example(frames):
+            for index, data in frames:
+                fuzzer.send(index, data)
+            _applied_within_limits(fuzzer, world)
+            assert recorder.poll() is None
+
+        one_example()
+        world.wait(timeout=120)                    # it finishes its STEPS steps: no stall
+        recorder.wait(timeout=60)
+        assert world.returncode == 0 and recorder.returncode == 0
+    _the_recording_is_whole_and_counts_the_rejections(tmp_path)
+
+
+def _the_recording_is_whole_and_counts_the_rejections(tmp):
     from mcap_ros2.reader import read_ros2_messages
-    path = str(world_side['tmp'] / 'run.mcap')
+    path = str(tmp / 'run.mcap')
     commands = [np.asarray(m.ros_msg.data) for m in read_ros2_messages(path, ['/swarm/commands'])]
     poses = [np.asarray(m.ros_msg.data) for m in read_ros2_messages(path, ['/swarm/poses'])]
     events = [json.loads(m.ros_msg.data) for m in read_ros2_messages(path, ['/swarm/events'])]
     assert len(poses) == STEPS + 1 and len(commands) == STEPS
-    applied = np.stack(commands).reshape(STEPS, N, 2)
-    p = SwarmParams()
-    assert np.isfinite(applied).all() and np.isfinite(np.stack(poses)).all()
-    wheel = np.abs(applied[..., 0]) / p.wheel_radius + \
-        np.abs(applied[..., 1]) * p.wheel_base / (2 * p.wheel_radius)
-    assert wheel.max() <= p.wheel_max * (1 + 1e-9)      # within the wheel limits
+    assert np.isfinite(np.stack(commands)).all() and np.isfinite(np.stack(poses)).all()
     finished = [e for e in events if e['event'] == 'finished'][-1]
     assert finished['rejected'] > 0 and sum(finished['rejected_by_cause'].values()) == \
         finished['rejected']
-    _assert_rate_limited((world_side['tmp'] / 'world.log').read_text())
+    _assert_rate_limited((tmp / 'world.log').read_text())
 
 
 def _assert_rate_limited(log):
@@ -221,64 +247,64 @@ def _assert_rate_limited(log):
         assert np.all(np.diff(times) >= STAMP_SLACK), times
 
 
-@pytest.fixture(scope='module')
-def robot_side(tmp_path_factory):
-    """N robots in one process and a recorder, the fuzzer playing the world."""
-    tmp = tmp_path_factory.mktemp('robots')
-    env = _env(tmp)
-    ros = ['--ros-args', '-p', f'robots:={N}', '-p', 'behaviour:=aggregation']
-    log = open(tmp / 'robots.log', 'w')   # noqa: SIM115 - closed at the end of the module
-    robots = _node('swarm_polar.nodes.robot_group', env, '--indices', f'0-{N - 1}', *ros,
-                   log=log)
-    recorder = _node('swarm_polar.nodes.metrics', env, '--output', str(tmp / 'run.mcap'), *ros,
-                     log=log)
-    fuzzer = Fuzzer('world', env)
-    yield {'robots': robots, 'recorder': recorder, 'fuzzer': fuzzer, 'tmp': tmp, 'log': log}
-    for proc in (fuzzer.proc, robots, recorder):
-        reap(proc)
-    log.close()
-
-
-@settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck))
-@given(frames=st.lists(st.tuples(st.integers(0, 2 * N + 3), SOME), min_size=1, max_size=6))
-def test_the_robots_and_the_recorder_take_any_input(robot_side, frames):
-    for index, data in frames:
-        robot_side['fuzzer'].send(index, data)
-    # A well-formed 'finished' event (the fuzzer plays the world) ends the recording: the
-    # recorder then leaves with status 0, its file complete. Anything else is a crash.
-    assert robot_side['robots'].poll() is None and robot_side['recorder'].poll() in (None, 0)
-
-
-def test_the_robots_still_answer_and_the_recording_is_readable(robot_side):
+def _robots_answer(fuzzer, step):
+    """One well-formed step for every robot (the fuzzer playing the world): each answers."""
     import time
-    fuzzer = robot_side['fuzzer']
     before = fuzzer.heard()
-    end = time.monotonic() + 20.0
-    step = 0
-    while time.monotonic() < end:               # well-formed steps until every robot answers
-        step += 1
-        if step > 1 and all(a > b for a, b in zip(fuzzer.heard(), before, strict=True)):
-            break
+    end = time.monotonic() + 10.0
+    while True:
         for i in range(N):
             reading = Float64MultiArray(data=[3.0, 0.5, -1.0])
             reading.layout.dim = [MultiArrayDimension(label='rows', size=1, stride=3),
                                   MultiArrayDimension(label='range,bearing,landmark', size=3,
                                                       stride=3)]
             compass = Imu()
-            compass.header.stamp.sec = 10_000 + step
+            compass.header.stamp.sec = step[0] = step[0] + 1
             compass.orientation.w = 1.0
             fuzzer.send(2 * i, serialize_message(reading))
             fuzzer.send(2 * i + 1, serialize_message(compass))
-        time.sleep(0.5)
-    after = fuzzer.heard()
-    assert all(a > b for a, b in zip(after, before, strict=True)), (before, after)
-    recorder = robot_side['recorder']
-    recorder.send_signal(signal.SIGINT)
-    assert recorder.wait(timeout=60) == 0, (robot_side['tmp'] / 'robots.log').read_text()[-3000:]
+        wait = time.monotonic() + 0.5
+        while time.monotonic() < wait:
+            now = fuzzer.heard()
+            if all(a > b for a, b in zip(now, before, strict=True)):
+                return
+            time.sleep(0.02)
+        assert time.monotonic() < end, ('a robot stopped answering', before, now)
+
+
+def test_the_robots_and_the_recorder_take_any_input(tmp_path):
+    # Each example is checked before the next is sent: every robot still answers a
+    # well-formed step, and the recorder is alive (or ended by a well-formed 'finished' the
+    # fuzzer sent as the world, with status 0, its file complete).
+    env = _env(tmp_path)
+    ros = ['--ros-args', '-p', f'robots:={N}', '-p', 'behaviour:=aggregation']
+    with open(tmp_path / 'robots.log', 'w') as log:
+        robots = _node('swarm_polar.nodes.robot_group', env, '--indices', f'0-{N - 1}', *ros,
+                       log=log)
+        recorder = _node('swarm_polar.nodes.metrics', env, '--output',
+                         str(tmp_path / 'run.mcap'), *ros, log=log)
+        fuzzer = Fuzzer('world', env)
+        step = [10_000]
+        try:
+            @settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck))
+            @given(frames=st.lists(st.tuples(st.integers(0, 2 * N + 3), SOME), min_size=1,
+                                   max_size=6))
+            def one_example(frames):
+                for index, data in frames:
+                    fuzzer.send(index, data)
+                _robots_answer(fuzzer, step)
+                assert robots.poll() is None and recorder.poll() in (None, 0)
+
+            one_example()
+            recorder.send_signal(signal.SIGINT)
+            assert recorder.wait(timeout=60) == 0, \
+                (tmp_path / 'robots.log').read_text()[-3000:]
+        finally:
+            for proc in (fuzzer.proc, robots, recorder):
+                reap(proc)
     from mcap_ros2.reader import read_ros2_messages
-    list(read_ros2_messages(str(robot_side['tmp'] / 'run.mcap')))   # readable to the end
-    assert robot_side['robots'].poll() is None
-    _assert_robot_warnings((robot_side['tmp'] / 'robots.log'))
+    list(read_ros2_messages(str(tmp_path / 'run.mcap')))   # readable to the end
+    _assert_robot_warnings(tmp_path / 'robots.log')
 
 
 def _assert_robot_warnings(path):
