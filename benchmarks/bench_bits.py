@@ -23,7 +23,7 @@ import numba
 import numpy as np
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.machine import describe, reporting_steal
+from swarm_polar.machine import describe, recorded
 from swarm_polar.sim import kernels
 from swarm_polar.sim.engine import BatchEngine
 
@@ -66,7 +66,7 @@ CASES = {'world bearings, 10^6 readings': world_bearings,
 
 
 def main():
-    return reporting_steal(_main)
+    return recorded(_main)
 
 
 def _main():

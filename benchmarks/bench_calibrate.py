@@ -4,9 +4,8 @@
 Calibration throughput: trials of the paper target per minute, and what batching trials buys.
 
 1. `swarm-polar calibrate --target paper` adding T trials (default 64, 16 a batch) to a fresh
-   study, with W = 1 and W = 2 workers, each timed as a whole command: trials per minute and
-   the 500-trial time they imply. (The paper calibration's own wall time, 500 trials, is in
-   docs/paper/REPORT.md's set-up.)
+   study, with W = 1 and W = 2 workers, each timed as a whole command: trials per minute
+   (target: TRIALS_PER_MINUTE, 500 trials in 10 minutes, for one worker; exit 1 below).
 2. The batch axis: the same 16 trials of rendezvous N = 10 (10 seeds, 2000 iterations) run one
    trial at a time (B = 10) and as one batch (B = 160), in the same run: robot-steps/s of both.
 Run: .venv/bin/python benchmarks/bench_calibrate.py [--trials T] [--skip-workers]
@@ -21,9 +20,11 @@ import time
 import numpy as np
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.machine import cpu_ticks, describe, steal_percent
+from swarm_polar.machine import describe, recorded
 from swarm_polar.sim import kernels
 from swarm_polar.sim.sweep import run_sweep
+
+TRIALS_PER_MINUTE = 50.0
 
 
 def workers_case(trials, workers):
@@ -60,18 +61,20 @@ def main():
     args = parser.parse_args()
     kernels.load()
     print(describe())
-    ticks = cpu_ticks()
     alone, batched = batching_case()
     print(f'rendezvous N = 10, 16 trials x 10 seeds: {alone:,.0f} robot-steps/s one trial at a '
           f'time, {batched:,.0f} as one batch ({batched / alone:.2f}x)', flush=True)
+    ok = True
     if not args.skip_workers:
         for workers in (1, 2):
             wall = workers_case(args.trials, workers)
             rate = 60.0 * args.trials / wall
+            ok &= workers > 1 or rate >= TRIALS_PER_MINUTE
             print(f'calibrate --target paper, {args.trials} trials, W = {workers}: {wall:.1f} s, '
-                  f'{rate:.1f} trials/min, 500 trials in {500 / rate:.1f} min', flush=True)
-    print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
+                  f'{rate:.1f} trials/min (target for W = 1: {TRIALS_PER_MINUTE})', flush=True)
+    print('all targets met' if ok else 'some targets NOT met')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(recorded(main))

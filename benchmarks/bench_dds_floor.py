@@ -31,7 +31,7 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
 
 from swarm_polar import graph, guard
-from swarm_polar.machine import cpu_ticks, describe, steal_percent
+from swarm_polar.machine import describe, recorded
 from swarm_polar.nodes import qos, wire
 from swarm_polar.nodes.runtime import catch_signals, make_executor
 from swarm_polar.spawner import dds
@@ -179,7 +179,6 @@ def main():
     print(describe(), flush=True)
     print(f'N = {args.robots}, {args.processes} robot processes, rab tables of {args.rows} '
           f'rows ({24 * args.rows} bytes of values)', flush=True)
-    ticks = cpu_ticks()
     me = [sys.executable, os.path.abspath(__file__), '--robots', str(args.robots),
           '--rows', str(args.rows), '--steps', str(args.steps), '--settle', str(args.settle)]
     groups = [[*me, '--role', 'robots', '--indices', f'{ids[0]}-{ids[-1]}']
@@ -194,8 +193,8 @@ def main():
             _run([subprocess.Popen(g, env=env) for g in groups],
                  lambda: subprocess.run([*me, '--role', 'world'], env=env, check=True,
                                         timeout=1800))
-    print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
 
 
 if __name__ == '__main__':
-    main()
+    # the world and robot roles are its own children: only the whole benchmark is recorded
+    sys.exit(main() if '--role' in sys.argv else recorded(main))

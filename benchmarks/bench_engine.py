@@ -17,7 +17,7 @@ import sys
 import time
 
 from swarm_polar.core.params import SwarmParams
-from swarm_polar.machine import describe, reporting_steal
+from swarm_polar.machine import describe, recorded
 from swarm_polar.sim import kernels
 from swarm_polar.sim.engine import BatchEngine
 
@@ -44,7 +44,7 @@ def case(behaviour, n, seeds, radius, iterations, chunk=250, **extra):
 
 
 def main():
-    return reporting_steal(_main)
+    return recorded(_main)
 
 
 def _main():
@@ -87,7 +87,7 @@ def _main():
             print(f'{"  numpy only":<33}{slow:>16,.0f}   (kernels x{rate / slow:.2f})',
                   flush=True)
     print('all targets met' if ok else 'some targets NOT met')
-    return 0
+    return 0 if ok else 1
 
 
 BODY_TARGETS = {100: (0.30, 0.15), 1000: (0.20, 0.10)}   # of the point robots' throughput
@@ -97,6 +97,7 @@ def bodies(iterations, repeat):
     """Bodies on and off, and with avoidance, in the same run: the ratios to point robots."""
     body = {'body_radius': 0.06}
     print(f"{'case':<40}{'robot-steps/s':>16}{'of points':>11}{'target':>8}")
+    ok = True
     for behaviour, n, seeds, radius in (('aggregation', 100, 32, 20.0),
                                         ('rendezvous', 100, 32, 20.0),
                                         ('aggregation', 1000, 1, 5.0)):
@@ -108,9 +109,11 @@ def bodies(iterations, repeat):
             share = rates[label] / rates['points']
             goal = {'points': '', 'bodies': BODY_TARGETS[n][0],
                     'bodies + avoidance': BODY_TARGETS[n][1]}[label]
+            ok &= goal == '' or share >= goal
             print(f'{behaviour + f" N = {n} x {seeds}, " + label:<40}{rates[label]:>16,.0f}'
                   f'{share:>11.0%}{goal if goal == "" else f"{goal:.0%}":>8}', flush=True)
-    return 0
+    print('all targets met' if ok else 'some targets NOT met')
+    return 0 if ok else 1
 
 
 if __name__ == '__main__':

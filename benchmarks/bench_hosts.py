@@ -22,7 +22,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'test'))
 
 from helpers import Hosts  # noqa: E402
-from swarm_polar.machine import cpu_ticks, describe, steal_percent  # noqa: E402
+from swarm_polar.machine import describe, recorded  # noqa: E402
 
 SPAWN = [sys.executable, os.path.join(ROOT, 'scripts', 'spawn_swarm.py')]
 CONFIG = os.path.join(ROOT, 'config', 'aggregation.yaml')
@@ -83,7 +83,6 @@ def main():
     parser.add_argument('--lockstep-only', action='store_true')
     args = parser.parse_args()
     print(describe(), flush=True)
-    ticks = cpu_ticks()
     lockstep = ['--iterations', str(args.iterations), '--quiet']
     base = one_host(args.robots, lockstep)
     print(f'lockstep, one host: {base}', flush=True)
@@ -93,7 +92,6 @@ def main():
               f'({got["steps_per_s"] / base["steps_per_s"]:.0%} of one host)', flush=True)
     if not args.lockstep_only:
         _realtime(args.robots)
-    print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
 
 
 def _realtime(robots):
@@ -110,4 +108,4 @@ def _realtime(robots):
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(recorded(main))

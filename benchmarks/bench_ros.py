@@ -25,7 +25,7 @@ import threading
 import time
 
 import psutil
-from swarm_polar.machine import cpu_ticks, describe, steal_percent
+from swarm_polar.machine import cpu_ticks, describe, recorded, steal_percent
 from swarm_polar.recording import mcap_io
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -384,4 +384,4 @@ def _bound_figure(rows, path):
 
 
 if __name__ == '__main__':
-    sys.exit(main())
+    sys.exit(recorded(main))

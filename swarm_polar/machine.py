@@ -2,11 +2,19 @@
 # SPDX-License-Identifier: Apache-2.0
 """
 Describe the machine a run ran on (printed with benchmark figures and in paper reports), and
-the hypervisor's steal over a stretch of time (benchmarks print it next to their figures).
+the hypervisor's steal over a stretch of time (benchmarks print it next to their figures);
+`recorded` keeps what a benchmark printed, with both, in benchmarks/results/ (the figures of
+docs/PERFORMANCE.md come from there).
 """
 
+import contextlib
+import datetime
+import io
+import json
 import os
 import platform
+import re
+import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -59,10 +67,49 @@ def steal_percent(before: list[int] | None, after: list[int] | None) -> float:
     return 100.0 * d[7] / max(sum(d), 1)
 
 
-def reporting_steal(body: Callable[[], int]) -> int:
-    """Run a benchmark's body, then print the steal over it (also when it fails)."""
-    ticks = cpu_ticks()
+RESULTS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                       'benchmarks', 'results')
+
+
+class _Tee(io.TextIOBase):
+    """Writes to a stream and keeps a copy."""
+
+    def __init__(self, stream):
+        self.stream, self.kept = stream, []
+
+    def write(self, text):
+        self.kept.append(text)
+        return self.stream.write(text)
+
+    def flush(self):
+        self.stream.flush()
+
+
+def results_path(argv: list[str]) -> str:
+    """benchmarks/results/<script>[--<options>].json of a benchmark's command line."""
+    name = os.path.splitext(os.path.basename(argv[0]))[0]
+    options = re.sub(r'[^\w.=,-]+', '_', '_'.join(argv[1:])).strip('_-')
+    return os.path.join(RESULTS, f'{name}{"--" + options if options else ""}.json')
+
+
+def recorded(body: Callable[[], int | None], argv: list[str] | None = None) -> int:
+    """Run a benchmark's body (its main), print the steal over it, and write what it printed,
+    the command, the machine, the steal and the exit status to results_path (also when it
+    fails: a benchmark that misses its target exits non-zero, and that is kept too)."""
+    argv = sys.argv if argv is None else argv
+    ticks, tee, status = cpu_ticks(), _Tee(sys.stdout), 1
     try:
-        return body()
+        with contextlib.redirect_stdout(tee):
+            status = body() or 0
+        return status
     finally:
-        print(f'steal over the benchmark: {steal_percent(ticks, cpu_ticks()):.1f}%')
+        steal = steal_percent(ticks, cpu_ticks())
+        print(f'steal over the benchmark: {steal:.1f}%')
+        os.makedirs(RESULTS, exist_ok=True)
+        with open(results_path(argv), 'w') as stream:
+            json.dump({'command': ' '.join(['.venv/bin/python', os.path.relpath(argv[0]),
+                                            *argv[1:]]),
+                       'date': datetime.date.today().isoformat(), 'machine': describe(),
+                       'steal_percent': round(steal, 1), 'exit_status': status,
+                       'lines': ''.join(tee.kept).splitlines()}, stream, indent=1)
+            stream.write('\n')

@@ -46,3 +46,50 @@ def test_a_path_that_does_not_exist_is_found():
             'https://github.com/ros2/rclpy/blob/rolling/README.md and /tmp/x/y.py are not ours.\n'
             'Output: runs/run.mcap.')
     assert missing_paths(text, ROOT) == ['1: test/ros/test_wire.py']
+
+
+def _numbers(text):
+    """Every decimal number in text, as (value, decimals); thousands commas dropped."""
+    found = []
+    for token in re.findall(r'(?<![\w.])\d[\d,]*(?:\.\d+)?', text):
+        plain = token.replace(',', '')
+        found.append((float(plain), len(plain.split('.')[1]) if '.' in plain else 0))
+    return found
+
+
+def unsourced_figures(document, root=ROOT):
+    """The figures of document's tables that their section's record does not hold: a table
+    sits under a heading naming `benchmarks/results/X.json` or `docs/X.json`, and each of
+    its numbers must be one of that record's, as printed or rounded to its digits."""
+    missing, record = [], None
+    for line in document.splitlines():
+        if line.startswith('#'):
+            names = re.findall(r'`((?:benchmarks/results|docs)/[\w.,=-]+\.json)`', line)
+            record = None
+            if names:
+                path = root / names[0]
+                record = [value for value, _ in _numbers(path.read_text())] \
+                    if path.exists() else f'{names[0]} does not exist'
+        elif line.startswith('|') and not set(line) <= set('|-: '):
+            if record is None or isinstance(record, str):
+                missing.append(f'{record or "no record named"}: {line}')
+                continue
+            for value, decimals in _numbers(line):
+                if not any(round(r, decimals) == value for r in record):
+                    missing.append(f'{value}: {line}')
+    return missing
+
+
+def test_every_figure_of_the_performance_tables_is_in_a_benchmarks_record():
+    text = (ROOT / 'docs' / 'PERFORMANCE.md').read_text()
+    assert unsourced_figures(text) == []
+    assert '| ' in text                     # there are tables to check
+
+
+def test_a_figure_no_record_holds_is_found(tmp_path):
+    (tmp_path / 'benchmarks' / 'results').mkdir(parents=True)
+    (tmp_path / 'benchmarks' / 'results' / 'b.json').write_text('{"lines": ["rate 1,234.56"]}')
+    document = ('## A (`benchmarks/results/b.json`)\n| case | rate |\n|---|---|\n'
+                '| one | 1,234.6 |\n| two | 99.0 |\n## B\n| x | 3 |\n')
+    assert unsourced_figures(document, tmp_path) == ['99.0: | two | 99.0 |',
+                                                     'no record named: | x | 3 |']

@@ -109,8 +109,13 @@ def figures(study, directory: pathlib.Path, spec: Spec) -> list[str]:
     save('history.png', lambda: plots.plot_optimization_history(
         study, target=total, target_name='total loss (sum of the objectives)'))
     if len(complete(study)) >= 4 and len(spec.space) > 1:
-        save('importances.png', lambda: plots.plot_param_importances(
-            study, target=total, target_name='total loss'))
+        with warnings.catch_warnings():
+            # The default evaluator says, in a UserWarning on the user's terminal, that it
+            # ranks parameters for low target values: the target is a loss, low is wanted.
+            warnings.filterwarnings('ignore', message='PedAnovaImportanceEvaluator computes',
+                                    category=UserWarning)
+            save('importances.png', lambda: plots.plot_param_importances(
+                study, target=total, target_name='total loss'))
     if len(objectives) >= 2:
         pair = [objectives.index(o) for o in ('rendezvous_time', 'arrival_spread')
                 if o in objectives] or [0, 1]

@@ -138,6 +138,7 @@ def test_two_workers_share_one_storage_and_lose_no_trial(tmp_path):
     for name in ('losses.csv', 'history.png', 'importances.png'):
         assert (out / name).stat().st_size > 0
     assert 'best of 17 trials' in again.stdout
+    assert 'Warning' not in first.stderr + again.stderr     # no library warning reaches users
 
 
 @pytest.mark.parametrize('args, content, message', [
