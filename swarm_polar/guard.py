@@ -38,16 +38,13 @@ GUARD_ENV = 'SWARM_POLAR_GUARD'
 PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
 ROBOT_TOPICS = (graph.RAB, graph.IMU, graph.CMD_VEL, graph.BROADCAST)
 HEARTBEAT = 50_000_000        # ns: the swarm writers' heartbeat on one host (the spawner's)
-# ns: every reliable writer's heartbeat beyond one host. A lost sample is repaired about a
-# heartbeat later: with 5% loss on every link, lockstep across three hosts ran at 7 steps/s
-# with 50 ms and at 17 with 10 ms (100 robots; 63 without loss, bench_hosts.py).
+# ns: every reliable writer's heartbeat beyond one host: a lost sample is repaired about a
+# heartbeat later (bench_hosts.py measures the trade against the lossless rate).
 OFF_HOST_HEARTBEAT = 10_000_000
 SOCKET_BUFFER = 4 * 2 ** 20   # bytes
 SWARM_WRITERS = tuple(graph.absolute(t) for t in graph.WORLD_WRITERS)
 # A repair waits for the heartbeat, then Fast DDS's reader waits 5 ms before its NACK and the
-# writer 5 ms before resending: both waits are 0 where a heartbeat is set (5% loss across
-# three hosts: 19 and 19 steps/s against 15 and 16, pairs in one run each; the lossless rate
-# unchanged, 55-58% against 51-54% of one host).
+# writer 5 ms before resending: both waits are 0 where a heartbeat is set.
 
 
 def _times(**durations: int) -> str:
@@ -66,18 +63,11 @@ _READER_TIMES = _times(heartbeatResponseDelay=0)
 
 # On one host, up to ONE_HOST_TIMERS_ROBOTS robots: the robot topics' writers ignore NACKs for
 # ONE_HOST_NACK_SUPPRESSION [ns] after a sample (Fast DDS's default 0) and send their heartbeat
-# every ONE_HOST_HEARTBEAT [ns] (default 3 s). Fast DDS restarts the suppression timer for
-# every reader at every sample; at 0 it fires at once, and each firing makes the participant's
-# event thread sort all its timers while holding the lock that every publish takes (at
-# N = 1000 the world's event thread took ~10% of the machine in that sort). With 0.25 s a
-# reader's timer restarts at most every 0.25 s. A NACK that comes sooner is ignored: a reader
-# that matched its writer only after the first sample asks for it at once, and is then served
-# at the next heartbeat, hence the 0.5 s one (with 2 s of suppression and the 3 s heartbeat,
-# robots failed at step 0 with deadline = 2 s). Lockstep at N = 100 ran 7-18% faster (N = 300:
-# +24% and -1%); at N = 1000 the heartbeat's messages cost more than the sort saves (21-29%
-# slower), so bigger swarms keep Fast DDS's timers (docs/PERFORMANCE.md, "Fast DDS's
-# timers"). Beyond one host the guard's own times apply: a NACK there answers a loss, and is
-# served at once.
+# every ONE_HOST_HEARTBEAT [ns] (default 3 s). At 0 every sample's suppression timer fires at
+# once, and each firing sorts all the participant's timers under the lock every publish takes.
+# A NACK within the suppression is ignored, so the heartbeat must serve a late reader soon.
+# Bigger swarms keep Fast DDS's timers: there the heartbeats cost more than the sorts save.
+# Beyond one host the guard's own times apply: a NACK there answers a loss, served at once.
 ONE_HOST_TIMERS_ROBOTS = 300
 ONE_HOST_HEARTBEAT = 500_000_000
 ONE_HOST_NACK_SUPPRESSION = 250_000_000

@@ -26,7 +26,7 @@ Cost: a sweep visits only the candidate pairs that are near (within (2 + NEAR) R
 again when a robot moved far enough that another pair could touch; squared distances decide
 without a square root when a pair is clearly apart. Neither changes a bit of the result
 (tested against sweeps over every candidate). What remains is the sweeps themselves: a jam
-of robots driving into each other needs tens of them per sub-step (docs/PERFORMANCE.md).
+of robots driving into each other needs hundreds of them a sub-step.
 """
 
 import math

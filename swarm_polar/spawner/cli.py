@@ -28,9 +28,8 @@ from swarm_polar.spawner import dds
 from swarm_polar.spawner.processes import default_processes, forked, leave, split, Swarm
 
 RECORDER_WAIT = 30.0   # s the spawner waits for the metrics node to finish its file
-# Robots on a host up to which each robot node has parameter services and rosout. A full
-# robot costs ~1.6 MB and 14 endpoints, a lean one ~0.6 MB and 3-4 (300 robots in 3 processes:
-# 580 vs 290 MB a process, discovery 8.4 vs 2.5 s; docs/PERFORMANCE.md).
+# Robots on a host up to which each robot node has parameter services and rosout: a full
+# node has several times the DDS endpoints of a lean one, and discovery is what grows.
 FULL_NODES_MAX = 300
 
 

@@ -4,51 +4,26 @@
 The spawner's DDS environment: which ROS_DOMAIN_ID, discovery range and Fast DDS profile the
 processes of a run get.
 
-Localhost discovery, configured by the spawner's own Fast DDS profile. With
-ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps adds a shared-memory transport and a UDP
-transport announcing to the first few local participant ports to whatever a profile says, and
-both come with Fast DDS's default socket buffers. So when the range is LOCALHOST and the user
-chose no transports of their own, the spawner's children (and its monitor) get the range
-SYSTEM_DEFAULT (rmw leaves the transports alone) and localhost_profile(), which does what
-LOCALHOST does on 127.0.0.1, announcing to 120 participant ports, plus:
-- 4 MB socket buffers (Linux caps them at net.core.rmem_max / wmem_max): with the default
-  sizes a burst of datagrams overflowed a receiving socket (RcvbufErrors in /proc/net/snmp)
-  and every lost sample waited for a reliable repair: discovery of 100 robots in one process
-  took 3-4 s instead of < 1 s, and 100 robots in one process over UDP alone ran at 2-4 steps/s
-  instead of ~75;
-- shared memory only up to MANY_PROCESSES processes (its port locks fail at 100 processes
-  here, and participants beyond the first few never met the world over rmw's UDP), never for
-  the monitor (it leaves no shared-memory files behind when the spawner exits without a DDS
-  teardown, see processes.leave());
-- with shared memory, port queues, and the world's (and metrics node's) segment, that hold
-  SHM_STEPS steps of the world's readings when every robot senses every other
-  (`shared_memory_sizes`): a robot process that falls behind a realtime world by a step or
-  more then finds its readings still there. With 32 MB at N = 1000 (a gathered swarm's
-  readings are 24 MB a step), the world's writes recycled buffers not yet read, every lost
-  sample waited for the reliable repair at the writer's next heartbeat (3 s), and robots went
-  stale or failed (docs/PERFORMANCE.md, "Readings lost in shared memory"). Fast DDS takes a
-  segment's memory in /dev/shm whole when it creates it, so the robot processes, which send
-  only commands, keep SHM_SEGMENT (their own profile, `fastdds_robot_groups.xml`);
-- with shared memory (and for the monitor) 20 initial announcements 0.25 s apart instead of 5
-  0.1 s apart: a participant that starts a second or two after another (the world after the
-  monitor) otherwise met it only at its next periodic announcement, ~3 s later;
-- a 50 ms heartbeat for the writers of the swarm topics: their readers acknowledge a sample
-  only when asked, and the world, which leaves once its observers acknowledged every step,
-  otherwise waited for the default 3 s heartbeat after each run;
-- up to guard.ONE_HOST_TIMERS_ROBOTS robots, the robot topics' writers ignore NACKs for
-  0.25 s after a sample and send a heartbeat every 0.5 s: with Fast DDS's 0 every sample's
-  suppression timer fired at once and made each participant's event thread re-sort all its
-  timers under the lock every publish takes (guard.py);
-- for robot processes forked by the fork server (processes.forked: beyond MANY_PROCESSES
-  processes of at most FORK_GROUP_MAX robots), a profile with which they do not announce
-  themselves to one another: only to the first INFRASTRUCTURE participant ports (the monitor,
-  the world and the metrics node; the robots are forked once the world is up, so these come
-  first) and to those after every robot process's (tools started later, such as the ros2
-  CLI). A participant discovers every one that announces itself to it, so the world, the
-  monitor and any tool still meet every robot, but the robots no longer discover one another:
-  with every process announcing to all 120 ports, 100 robot processes discovered 100 x 100
-  participants and their endpoints on 2 cores, and robots met the world a minute or more
-  after the start, some never (docs/PERFORMANCE.md).
+With ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, rmw_fastrtps adds shared memory and UDP with
+Fast DDS's defaults to whatever a profile says. So when the range is LOCALHOST and the user
+chose no transports of their own, the children (and the monitor) get the range SYSTEM_DEFAULT
+and localhost_profile(): LOCALHOST's 127.0.0.1 and 120 announced participant ports, plus
+- 4 MB socket buffers (a burst of datagrams overflowed the default ones, and each lost sample
+  waited for a reliable repair);
+- shared memory up to MANY_PROCESSES processes (its port locks fail beyond), never for the
+  monitor (it leaves without a DDS teardown, processes.leave());
+- port queues and the world's segment sized to hold SHM_STEPS steps of its readings
+  (shared_memory_sizes), so that a robot process a step behind a realtime world still finds
+  them; the robot processes, which send only commands, keep SHM_SEGMENT (Fast DDS maps a
+  segment whole);
+- more initial announcements, so that the world meets a monitor started before it at once;
+- a short heartbeat for the swarm topics' writers, whose acknowledgements the world waits for
+  when it leaves;
+- up to guard.ONE_HOST_TIMERS_ROBOTS robots, the robot topics' writers' one-host timers
+  (guard.py);
+- for forked robot groups (processes.forked), initial peers that leave out the other robot
+  processes: every participant still meets the world, the monitor and later tools, but robot
+  processes no longer discover one another, which swamped 2 cores at 100 processes.
 """
 
 import os

@@ -22,10 +22,8 @@ from swarm_polar.spawner import dds
 STOP_GRACE = 3.0      # seconds between SIGINT, SIGTERM and SIGKILL when stopping children
 FINE = (0, 130, -signal.SIGINT, -signal.SIGTERM)   # exit statuses that are not a crash
 # Beyond MANY_PROCESSES robot groups of at most this many robots each, the groups are forked
-# once the world is up: 100 processes of 1 robot started in ~20 s instead of ~3 min, 20 of 5
-# and 20 of 15 connected within 6.5 and 34 s. 20 groups of 50 forked at once met the world
-# too slowly (~40% failed at start_timeout); started one by one they all connect (33 s):
-# docs/PERFORMANCE.md.
+# once the world is up (100 Python start-ups at once starved the world on 2 cores); bigger
+# groups forked at once met the world too slowly, so they are started one by one.
 FORK_GROUP_MAX = 16
 
 

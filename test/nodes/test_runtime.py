@@ -30,7 +30,7 @@ print(json.dumps(dict(seen, status=status)))
 def test_the_objects_built_with_the_nodes_are_out_of_the_collectors_reach_while_spinning(
         ros_env):
     # A process of 1000 robot nodes ran full collections of 100-200 ms every 10-30 s of a run,
-    # each a step's period lost (docs/PERFORMANCE.md); frozen, a collection skips them.
+    # each a step's period lost; frozen, a collection skips them.
     out = subprocess.run([sys.executable, '-c', _SPUN], env=ros_env, capture_output=True,
                          text=True, timeout=120, check=True).stdout
     found = json.loads(out.splitlines()[-1])
