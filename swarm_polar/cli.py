@@ -7,7 +7,6 @@ A thin argparse layer: each verb is a small function; errors that are the user's
 bad file, bad parameter) become one line on stderr and exit status 2.
 """
 
-import argparse
 import sys
 
 from swarm_polar import __version__
@@ -254,10 +253,12 @@ def cmd_discovery_server(args):
 
 def build_parser():
     """The argparse parser of all verbs."""
-    parser = argparse.ArgumentParser(
+    from swarm_polar.run_options import OneLineParser
+    parser = OneLineParser(
         prog='swarm-polar', description='Self-organised swarm behaviours (polar posture law).')
     parser.add_argument('--version', action='version', version=f'swarm_polar {__version__}')
-    verbs = parser.add_subparsers(dest='verb', metavar='VERB', required=True)
+    verbs = parser.add_subparsers(dest='verb', metavar='VERB', required=True,
+                                  parser_class=OneLineParser)
     _add_sim(verbs)
     _add_replay_and_inspect(verbs)
     _add_paper(verbs)

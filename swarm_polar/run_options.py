@@ -46,6 +46,14 @@ def add_run_options(parser, config_flags=('--config',)):
                         help='override any parameter (repeatable), e.g. --set k1=0.5')
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """argparse, but a mistake is one line (`prog: error: ...`, exit 2) without the usage
+    block: the promise of every command here. --help still shows the usage."""
+
+    def error(self, message):
+        self.exit(2, f'{self.prog}: error: {message}\n')
+
+
 def params_from_args(args, extra=()):
     """
     SwarmParams (and instances of the `extra` parameter classes) from parsed run options.

@@ -47,14 +47,29 @@ def test_sim_prints_table_and_writes_json(tmp_path, root):
     (['sim', '--set', 'k1=-2'], "parameter 'k1': -2.0 is out of range"),
     (['sim', '--set', 'nope=1'], "unknown parameter 'nope'"),
     (['sim', '--set', 'k1'], 'expects name=value'),
+    (['sim', '--sweep', 'k1'], "--sweep expects name=v1,v2,..., got 'k1'"),
     (['sim', '--config', '/nonexistent.yaml'], 'cannot read parameter file'),
     (['sim', '--initial', '/nonexistent.csv'], 'cannot read initial postures'),
+    (['nope'], "invalid choice: 'nope'"),
 ])
 def test_user_mistakes_exit_2_with_one_line(args, message):
     r = _run(*args)
     assert r.returncode == 2
     assert message in r.stderr
-    assert 'Traceback' not in r.stderr
+    assert r.stderr.count('\n') == 1, r.stderr      # argparse's too: no usage block
+
+
+def test_an_unknown_key_in_a_params_file_names_the_nearest_known_one(tmp_path):
+    # rclpy takes only declared parameters: a typo was silently ignored by every node.
+    path = tmp_path / 'typo.yaml'
+    path.write_text('/**:\n  ros__parameters:\n    behaviour: aggregation\n    kk1: 0.5\n')
+    message = f"{path}: unknown parameter 'kk1' in section '/**' (did you mean 'k1'?)"
+    for command in ([sys.executable, '-m', 'swarm_polar', 'sim', '--config', str(path)],
+                    [str(ROOT / 'install' / 'swarm_polar' / 'lib' / 'swarm_polar' / 'world'),
+                     '--ros-args', '--params-file', str(path)]):
+        r = subprocess.run(command, capture_output=True, text=True, timeout=120)
+        assert r.returncode == 2 and r.stderr.strip().endswith(message), r.stderr
+        assert r.stderr.count('\n') == 1, r.stderr
 
 
 def test_malformed_initial_csv(tmp_path):

@@ -128,10 +128,11 @@ class RobotParams(Validated):
                               's', lo=0.0, lo_open=True)
 
 
-def parse_assignment(text: str) -> tuple[str, str]:
-    """Split a `name=value` command-line override into (name, value string)."""
+def parse_assignment(text: str, option: str = '--set') -> tuple[str, str]:
+    """Split a `name=value` command-line override of `option` into (name, value string)."""
     name, sep, value = text.partition('=')
     if not sep or not name.strip():
-        msg = f'--set expects name=value, got {text!r}'
+        form = 'name=value' if option == '--set' else 'name=v1,v2,...'
+        msg = f'{option} expects {form}, got {text!r}'
         raise ParameterError(msg)
     return name.strip(), value.strip()

@@ -51,6 +51,25 @@ def read_sections(path: str, nodes: tuple[str, ...]=('world',)) -> dict:
         if not isinstance(values, dict):
             msg = f'{path}: ros__parameters of {name!r} must be a mapping'
             raise InputError(msg)
+        _check_names(path, name, values)
         if str(name) in wanted:
             merged.update(values)
     return merged
+
+
+# Parameters every ROS 2 node has, which a params file may set too.
+ROS_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+
+
+def _check_names(path: str, section, values: dict) -> None:
+    """InputError naming an unknown parameter and the nearest known one: a typo would
+    otherwise be ignored by every node (rclpy takes only declared parameters)."""
+    import difflib
+
+    from swarm_polar.core.params import RobotParams, SwarmParams, WorldParams
+    known = {*SwarmParams.names(), *WorldParams.names(), *RobotParams.names(), *ROS_PARAMETERS}
+    for key in values:
+        if key not in known:
+            near = difflib.get_close_matches(str(key), sorted(known), n=1)
+            hint = f" (did you mean '{near[0]}'?)" if near else ''
+            raise InputError(f'{path}: unknown parameter {key!r} in section {section!r}{hint}')

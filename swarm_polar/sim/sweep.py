@@ -27,7 +27,7 @@ def parse(texts: Sequence[str], params: 'SwarmParams') -> dict[str, list[str]]:
     allowed = per_row_names(params)
     out = {}
     for text in texts:
-        name, values = parse_assignment(text)
+        name, values = parse_assignment(text, '--sweep')
         if name not in allowed:
             msg = f'--sweep {name}: only these parameters can be swept: {", ".join(allowed)}'
             raise ParameterError(msg)

@@ -165,8 +165,7 @@ def test_user_mistakes_exit_2_with_one_line(tmp_path, args, content, message):
     assert r.returncode == 2, r.stderr
     assert message in r.stderr
     assert 'Traceback' not in r.stderr
-    if args[:2] != ['--trials', '0']:          # argparse adds its usage line
-        assert r.stderr.count('\n') == 1, r.stderr
+    assert r.stderr.count('\n') == 1, r.stderr   # argparse's errors too: no usage block
 
 
 def test_ctrl_c_keeps_the_trials_told_so_far(tmp_path):
