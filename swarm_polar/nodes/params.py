@@ -5,7 +5,7 @@
 import dataclasses
 import math
 
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
 
 def declare(node, cls):
@@ -20,7 +20,30 @@ def declare(node, cls):
         text = f'{doc} [{unit}], allowed {allowed}' if unit else f'{doc}, allowed {allowed}'
         descriptor = ParameterDescriptor(description=text, dynamic_typing=True)
         values[name] = node.declare_parameter(name, default, descriptor).value
-    return cls.from_mapping(values)
+    instance = cls.from_mapping(values)
+    node.add_on_set_parameters_callback(lambda changes: _refuse(cls, instance, changes))
+    return instance
+
+
+def _refuse(cls, instance, changes):
+    """
+    `ros2 param set` on a running node: a value outside its range is refused with the reason,
+    any other as read-only (a node reads its parameters when it starts; a run's robots, world
+    and recorder must agree on them). Parameters of other classes are not this one's to judge.
+    """
+    from swarm_polar.core.errors import ParameterError
+    mine = [change for change in changes if change.name in cls.names()]
+    for change in mine:
+        try:
+            cls.from_mapping({**dataclasses.asdict(instance), change.name: change.value})
+        except ParameterError as err:
+            return SetParametersResult(successful=False, reason=str(err))
+    if mine:
+        names = ', '.join(change.name for change in mine)
+        return SetParametersResult(successful=False, reason=(
+            f'{names}: read-only while the node runs (it reads its parameters when it starts: '
+            'start it again with the new value)'))
+    return SetParametersResult(successful=True)
 
 
 def overrides_yaml(*instances):

@@ -20,6 +20,7 @@ from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, String
 
+from conftest import ROOT
 from swarm_polar import graph
 from swarm_polar.core.params import SwarmParams
 from swarm_polar.nodes import convert
@@ -512,3 +513,42 @@ def test_the_world_reuses_a_steps_freed_tables_instead_of_faulting_them_in_again
               for how in ('keep', 'default')}
     assert faults['default'] > 5 * 3000   # most of a step's ~80 MB mapped and zeroed afresh
     assert faults['keep'] < faults['default'] / 10
+
+
+def test_ros2_param_set_is_refused_with_its_reason_and_changes_nothing(ctx):
+    # What `ros2 param set /robot_0/robot k1 -1.0` sends: a SetParameters request to the
+    # node's parameter service. It answered "Set parameter successful" and changed nothing.
+    from rcl_interfaces.srv import SetParameters
+    robot = RobotNode(namespace='/robot_0', context=ctx)
+    tool = Node('param_tool', context=ctx)
+    client = tool.create_client(SetParameters, '/robot_0/robot/set_parameters')
+    ex = SingleThreadedExecutor(context=ctx)
+    for node in (robot, tool):
+        ex.add_node(node)
+    assert _spin(ex, client.service_is_ready)
+    answers = []
+    for value in (-1.0, 0.5):
+        change = Parameter('k1', value=value).to_parameter_msg()
+        request = SetParameters.Request(parameters=[change])
+        future = client.call_async(request)
+        assert _spin(ex, future.done)
+        answers.append(future.result().results[0])
+    assert [a.successful for a in answers] == [False, False]
+    assert "'k1': -1.0 is out of range" in answers[0].reason
+    assert 'read-only while the node runs' in answers[1].reason
+    assert robot.get_parameter('k1').value == robot.params.k1 == SwarmParams().k1
+    _close(ex, robot, tool)
+
+
+def test_a_second_params_file_makes_a_hand_started_world_realtime(ctx):
+    # The README's hand flow: `ros2 run swarm_polar world --ros-args --params-file
+    # config/aggregation.yaml --params-file config/realtime.yaml`.
+    config = ROOT / 'config'
+    args = ['--ros-args', '--params-file', str(config / 'aggregation.yaml'), '--params-file',
+            str(config / 'realtime.yaml')]
+    world = WorldNode(context=ctx, cli_args=args)
+    alone = WorldNode(context=ctx, cli_args=args[:3])
+    assert (world.world_params.mode, alone.world_params.mode) == ('realtime', 'lockstep')
+    assert world.params == alone.params        # the experiment's parameters, unchanged
+    world.destroy_node()
+    alone.destroy_node()
