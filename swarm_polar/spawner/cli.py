@@ -23,7 +23,7 @@ import tempfile
 
 from swarm_polar.core.errors import SwarmPolarError
 from swarm_polar.core.params import RobotParams, WorldParams
-from swarm_polar.run_options import add_run_options, params_from_args, positive_int
+from swarm_polar.run_options import add_run_options, OneLineParser, params_from_args, positive_int
 from swarm_polar.spawner import dds
 from swarm_polar.spawner.processes import default_processes, forked, leave, split, Swarm
 
@@ -42,7 +42,7 @@ def view_target(text):
 
 def build_parser():
     """Command-line options of the spawner."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog='spawn_swarm', description='Start N robot nodes (and optionally the world).')
     add_run_options(parser, config_flags=('--params-file', '--config'))
     parser.add_argument('--processes', type=positive_int, metavar='P',
@@ -175,10 +175,7 @@ def run(args):
         stream.write(overrides_yaml(run_plan.params, run_plan.world_params,
                                     run_plan.robot_params))
     if not args.quiet:
-        p = run_plan.params
-        say(f'spawn_swarm: {p.behaviour}, {p.robots} robots in {len(run_plan.groups)} '
-            f'process(es), ROS_DOMAIN_ID={env.get("ROS_DOMAIN_ID", "0")}'
-            f'{", with world" if args.with_world else ""}')
+        _announce(run_plan, env, tmp.name, args.with_world)
     os.environ.update(own)
     from swarm_polar.nodes.monitor import Monitor
 
@@ -195,6 +192,25 @@ def run(args):
         tmp.cleanup()
     monitor.close(wait=not interrupted)
     leave(report(args, run_plan, swarm, monitor, 130 if interrupted else status))
+
+
+def _announce(run_plan, env, folder, with_world):
+    """The run's first line, and the one that lets the ROS 2 CLI read a robot topic: the
+    guard's profile for this run's robots, written among the run's files (README)."""
+    from swarm_polar import guard
+    p, domain = run_plan.params, env.get('ROS_DOMAIN_ID', '0')
+    say(f'spawn_swarm: {p.behaviour}, {p.robots} robots in {len(run_plan.groups)} '
+        f'process(es), ROS_DOMAIN_ID={domain}{", with world" if with_world else ""}')
+    if not guard.enabled(env):
+        say(f'spawn_swarm: the guard is off: ROS_DOMAIN_ID={domain} ros2 topic echo '
+            '/robot_0/cmd_vel reads a robot topic')
+        return
+    path = os.path.join(folder, 'ros2_cli.xml')
+    with open(path, 'w') as stream:
+        stream.write(guard.document(p.robots))
+    say(f'spawn_swarm: the ROS 2 CLI reads a robot topic with the run guard profile: '
+        f'ROS_DOMAIN_ID={domain} FASTRTPS_DEFAULT_PROFILES_FILE={path} ros2 topic echo '
+        '/robot_0/cmd_vel')
 
 
 def supervise(swarm, monitor, timeout):
