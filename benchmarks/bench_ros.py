@@ -151,6 +151,7 @@ def _by_role(roles):
     return out
 
 
+SLOWER_MAX = 0.15   # recording or the live view: at most this much slower (average of pairs)
 CASES = ('table', 'recording', 'recording1000', 'live', 'realtime', 'replay', 'bound',
          'realtime1000', 'startup')
 
@@ -172,13 +173,15 @@ def main():
     print(describe(), flush=True)
     if 'table' in chosen:
         table(args)
+    slower = []     # recording and the live view: at most SLOWER_MAX slower on average
     if 'recording' in chosen:
-        side_by_side('recording', _record, iterations=args.big_iterations)
-    if 'recording1000' in chosen:    # issue target: under 15% slower
-        side_by_side('recording', _record, n=1000, processes=3, iterations=100, pairs=3)
+        slower += side_by_side('recording', _record, iterations=args.big_iterations)
+    if 'recording1000' in chosen:
+        slower += side_by_side('recording', _record, n=1000, processes=3, iterations=100,
+                               pairs=3)
     if 'live' in chosen:
-        side_by_side('live view', lambda tmp: ('--view', os.path.join(tmp, 'live.rrd')),
-                     iterations=args.big_iterations)
+        slower += side_by_side('live view', lambda tmp: ('--view', os.path.join(tmp, 'live.rrd')),
+                               iterations=args.big_iterations)
     if 'realtime' in chosen:
         for n in (10, 100):    # how closely the step period is held
             period = realtime_stats(n)
@@ -194,6 +197,12 @@ def main():
         realtime1000(args.realtime_steps)
     if 'startup' in chosen:
         startup()
+    if slower:
+        ok = sum(slower) / len(slower) <= SLOWER_MAX
+        print(f'recording / live view: {100 * sum(slower) / len(slower):+.0f}% on average '
+              f'(target: at most {100 * SLOWER_MAX:.0f}% slower): '
+              f'{"met" if ok else "NOT met"}', flush=True)
+        return 0 if ok else 1
     return 0
 
 
@@ -233,17 +242,21 @@ def _record(tmp):
 
 def side_by_side(label, extra, n=100, processes=4, iterations=2000, pairs=1):
     """The same run without and with extra options, back to back (`pairs` times); CPU per
-    step of all processes too, which the machine's steal does not change."""
+    step of all processes too, which the machine's steal does not change. Returns each pair's
+    slowdown (0.1: 10% slower)."""
+    slower = []
     for _ in range(pairs):
         tmp = tempfile.mkdtemp()
         plain = run(n, processes, iterations)
         other = run(n, processes, iterations, extra=extra(tmp))
         slow = plain['steps_per_s'] / other['steps_per_s'] - 1
+        slower.append(slow)
         print(f'{label}, N = {n}, P = {processes}: {plain["steps_per_s"]:.1f} steps/s '
               f'without, {other["steps_per_s"]:.1f} with ({100 * slow:+.0f}% slower; steal '
               f'{plain["steal"]:.0f}% / {other["steal"]:.0f}%); CPU of all processes while '
               f'stepping {_stepping_ms(plain):.1f} / {_stepping_ms(other):.1f} ms a step',
               flush=True)
+    return slower
 
 
 def _stepping_ms(r):

@@ -30,14 +30,15 @@ INEXACT = ('atan2', 'atan', 'asin', 'acos', 'sin', 'cos', 'tan', 'sinh', 'cosh',
 _CALL = re.compile(r'call [^@]*@"?(?:llvm\.)?([A-Za-z_]\w*?)(?:\.f64|\.f32)?"?\(\w+ (%[\w.]+)')
 _FROM_INT = re.compile(r'(%[\w.]+) = sitofp ')
 
-# What the equality tests are: kernels against numpy, the world's kernel-built rab tables,
-# and a ROS run of 300 robots (its rab tables from kernels) against the batch engine.
+# What the equality tests are: kernels against numpy, the world's kernel-built rab tables (450
+# robots: cell lists), and a ROS run over 3 robot processes against the batch engine.
 EQUALITY = ['test/sim/test_kernels.py', 'test/test_same_bits.py::test_numpy_is_elementwise',
             'test/sim/test_bodies.py::'
             'test_avoidance_finds_the_same_neighbours_with_and_without_the_kernels',
             'test/nodes/test_world_node.py::test_rab_rows_hold_each_robots_readings_then_its_'
             'beacons',
-            'test/nodes/test_scale.py::test_300_robots_in_3_processes_equal_the_batch_engine']
+            'test/nodes/test_equivalence.py::test_lockstep_ros_run_equals_batch_engine'
+            '[aggregation.yaml-3]']
 
 
 def _inputs(n=4099):
