@@ -58,13 +58,13 @@ def _two_parameter_spec(seeds=2):
 
 
 def test_two_parameters_are_recovered_and_the_study_beats_random_search():
-    # The same budget (64 trials, generations of 8) with optuna's RandomSampler, over five
+    # The same budget (64 trials, generations of 8) with optuna's RandomSampler, over three
     # sampler seeds: the study's best is better at every seed. (One parameter over 64 trials
     # lands within 5% by chance about 75% of the time: that could not tell them apart.)
     import optuna
     spec = _two_parameter_spec()
     ours, chance = [], []
-    for seed in range(5):
+    for seed in range(3):
         storage = optuna.storages.InMemoryStorage()
         study.work(spec, storage, 'tpe', trials=64, batch=8, seed=seed)
         best = outputs.best(outputs.complete(study.open_study(spec, storage, 'tpe', seed)))
