@@ -34,7 +34,7 @@ WORLD_WRITERS = (CLOCK, POSES, COMMANDS, EVENTS)   # the world's swarm-level pub
 POSE_COLUMNS = ('x', 'y', 'theta')
 COMMAND_COLUMNS = ('v', 'omega')
 RAB_COLUMNS = ('range', 'bearing', 'landmark')   # then the behaviour's payload columns
-ROBOT = -1.0                                     # 'landmark' value of a robot reading
+ROBOT_LANDMARK = -1.0                            # 'landmark' value of a robot's reading
 ROBOT_ROWS, RAB_ROWS, METRIC_ROWS, PAYLOAD_LABEL = 'robots', 'rows', 'metrics', 'payload'
 
 

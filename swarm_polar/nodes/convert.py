@@ -113,7 +113,7 @@ def observations(rabs, compasses, behaviour):
     p, n_lm, g = len(behaviour.PAYLOAD), len(behaviour.LANDMARKS), len(rabs)
     rows = np.concatenate(rabs) if g else np.zeros((0, len(graph.RAB_COLUMNS) + p))
     lengths = np.fromiter((len(rab) for rab in rabs), dtype=np.intp, count=g)
-    robot = rows[:, 2] == graph.ROBOT
+    robot = rows[:, 2] == graph.ROBOT_LANDMARK
     if robot.all():   # no beacon: each table's rows are its robot rows
         r_rows, per, b_rows, b_owner = rows, lengths, rows[:0], np.zeros(0, dtype=np.intp)
     else:

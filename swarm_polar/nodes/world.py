@@ -71,15 +71,16 @@ def rab_rows(obs, n_payload):
     senses in index order, then the beacons it senses in index order.
 
     :returns: rows (K, 3 + n_payload) with columns graph.rab_columns (range, bearing,
-        landmark: graph.ROBOT or the beacon's index, payload: NaN for a beacon), and bounds
-        (N + 1,): robot i's table is rows[bounds[i]:bounds[i + 1]]
+        landmark: graph.ROBOT_LANDMARK or the beacon's index, payload: NaN for a beacon), and
+        bounds (N + 1,): robot i's table is rows[bounds[i]:bounds[i + 1]]
     """
     owner, range_, bearing, payload = obs.neighbours.listed(0)
     b_owner, beacon = np.nonzero(obs.landmark_valid[0])
     n = obs.heading.shape[-1]
     rows = np.empty((len(owner) + len(b_owner), 3 + n_payload))
     k = len(owner)
-    rows[:k, 0], rows[:k, 1], rows[:k, 2], rows[:k, 3:] = range_, bearing, graph.ROBOT, payload
+    rows[:k, 0], rows[:k, 1], rows[:k, 3:] = range_, bearing, payload
+    rows[:k, 2] = graph.ROBOT_LANDMARK
     rows[k:, 0] = obs.landmark_range[0][b_owner, beacon]
     rows[k:, 1] = obs.landmark_bearing[0][b_owner, beacon]
     rows[k:, 2], rows[k:, 3:] = beacon, np.nan

@@ -44,7 +44,7 @@ SHM_STEPS = 5                # steps of a whole swarm's readings the world's seg
 SHM_SEGMENT_MAX = 2 ** 31    # bytes (Fast DDS takes a 32-bit size)
 READING_OVERHEAD = 1024      # bytes of a rab message beyond its rows (headers, labels), and imu
 ANNOUNCEMENTS = (20, 250_000_000)   # initial announcements: count, period [ns]
-PROFILES_ENV = 'FASTRTPS_DEFAULT_PROFILES_FILE'   # Fast DDS 2.x (Jazzy)
+PROFILES_ENV = guard.PROFILES_ENV   # defined once, in guard.py
 TRANSPORT_SETTINGS = {PROFILES_ENV, 'FASTDDS_DEFAULT_PROFILES_FILE', 'FASTDDS_BUILTIN_TRANSPORTS'}
 # Discovery beyond this host: the localhost profile (127.0.0.1 only) must stay out of its way.
 OFF_HOST = ('ROS_STATIC_PEERS', 'ROS_DISCOVERY_SERVER')

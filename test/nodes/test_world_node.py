@@ -64,7 +64,7 @@ def test_rab_rows_hold_each_robots_readings_then_its_beacons(behaviour, robots, 
     for i in range(robots):
         seen = nb.valid[0, i]
         robot_rows = np.column_stack([nb.range[0, i][seen], nb.bearing_all()[0, i][seen],
-                                      np.full(seen.sum(), graph.ROBOT)]
+                                      np.full(seen.sum(), graph.ROBOT_LANDMARK)]
                                      + [nb.payload_all(c)[0, i][seen] for c in range(4)])
         lm = np.flatnonzero(obs.landmark_valid[0, i])
         beacon_rows = np.column_stack([obs.landmark_range[0, i, lm],
@@ -327,7 +327,7 @@ def _close(ex, *nodes):
 
 def test_robot_stops_when_sensing_goes_stale(ctx):
     robot, probe, ex, got, rab, imu = _robot_and_probe(ctx)
-    rows = np.array([[5.0, 0.5, graph.ROBOT]])   # one neighbour 5 m away, ahead-left
+    rows = np.array([[5.0, 0.5, graph.ROBOT_LANDMARK]])   # one neighbour 5 m away, ahead-left
     good = serialize_message(convert.table(rows, graph.RAB_COLUMNS))
     rab.publish(good[:-12])                         # malformed: ignored, no answer
     rab.publish(serialize_message(convert.table(rows[:, :2], graph.RAB_COLUMNS[:2])))
@@ -351,7 +351,7 @@ def test_a_compass_with_the_answered_stamp_keeps_a_robot_fresh_and_is_no_new_ste
     # once it stops coming.
     robot, probe, ex, got, rab, imu = _robot_and_probe(ctx)
     compass = convert.fill_imu(Imu(), 0.0, (7, 0))
-    rab.publish(convert.table(np.array([[5.0, 0.5, graph.ROBOT]]), graph.RAB_COLUMNS))
+    rab.publish(convert.table(np.array([[5.0, 0.5, graph.ROBOT_LANDMARK]]), graph.RAB_COLUMNS))
     imu.publish(compass)
     assert _spin(ex, lambda: len(got) >= 1, timeout=10)
     for _ in range(8):                      # 0.8 s of keepalives, stale_after is 0.3 s
