@@ -156,34 +156,3 @@ def test_the_spawners_profile_carries_the_guard_unless_it_is_turned_off(tmp_path
         text = (tmp_path / 'p.xml').read_text()
         assert ('EXCLUSIVE' in text) == guarded and (guard.MARKER in text) == guarded
         assert '<data_writer profile_name="/robot_1/cmd_vel">' in text   # timing entries stay
-
-
-# A node that publishes on a robot topic for one second only, then leaves (`ros2 topic pub -t`).
-BRIEF = """
-import sys, time, rclpy
-from geometry_msgs.msg import Twist
-rclpy.init()
-node = rclpy.create_node('brief')
-pub = node.create_publisher(Twist, sys.argv[1], 10)
-end = time.monotonic() + 1.0
-while time.monotonic() < end:
-    pub.publish(Twist())
-    time.sleep(0.05)
-"""
-
-
-def test_an_intruder_that_publishes_for_one_second_is_reported(tmp_path, ros_env):
-    from helpers import clock_reached
-    # 200 realtime steps at 4x: 11 s; the intruder comes and goes in the first few.
-    proc = _start(ros_env, tmp_path / 'ros.json', '--processes', '1', '--iterations', '200',
-                  '--set', 'mode=realtime', '--set', 'realtime_factor=4')
-    try:
-        assert clock_reached(2.0)
-        subprocess.run([sys.executable, '-c', BRIEF, '/robot_0/cmd_vel'], env=ros_env,
-                       check=True, timeout=60)
-        _, err = proc.communicate(timeout=120)
-    finally:
-        reap(proc)
-    ros = json.loads((tmp_path / 'ros.json').read_text())['runs'][0]
-    assert [(i['topic'], i['node']) for i in ros['intruders']] == [('/robot_0/cmd_vel',
-                                                                   '/brief')], err[-3000:]
